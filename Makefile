@@ -1,0 +1,50 @@
+# virtualtools: `make demo` and `make test` install everything they need first.
+PY      ?= python3
+VENV    := .venv
+VPY     := $(VENV)/bin/python
+BUNDLE  := src/virtualtools/world/js/dist/vtcore.js
+JS_SRC  := $(wildcard src/virtualtools/world/js/*.js src/virtualtools/world/js/*.mjs)
+
+.PHONY: setup demo test test-quick bench lint clean
+
+setup: $(VENV)/.installed $(BUNDLE) .stamp-chromium
+
+$(VENV)/.installed: pyproject.toml
+	test -x $(VPY) || $(PY) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q -e '.[dev,ray]'
+	touch $@
+
+node_modules/.package-lock.json: package.json package-lock.json $(VENV)/.installed
+	PATH="$$($(VPY) -c 'import virtualtools.world.bridge as b; print(b.node_bin_dir())'):$$PATH" npm ci --no-audit --no-fund
+	touch $@
+
+$(BUNDLE): node_modules/.package-lock.json $(JS_SRC)
+	PATH="$$($(VPY) -c 'import virtualtools.world.bridge as b; print(b.node_bin_dir())'):$$PATH" node src/virtualtools/world/js/build.mjs
+
+# Debian's chromium for the browser tests (never a downloaded browser build).
+.stamp-chromium:
+	command -v chromium >/dev/null 2>&1 || { command -v apt-get >/dev/null 2>&1 && \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) >/dev/null || \
+	  echo "warning: could not install chromium; browser tests will be skipped"; }
+	touch $@
+
+demo: setup
+	$(VENV)/bin/vtools demo
+
+test: setup
+	$(VENV)/bin/ruff check src tests benchmarks
+	$(VPY) -m pytest -q
+
+test-quick: setup
+	$(VPY) -m pytest -q -m "not fidelity and not slow"
+
+bench: setup
+	$(VPY) benchmarks/engine.py
+
+lint: setup
+	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff format --check src tests benchmarks
+
+clean:
+	rm -rf $(VENV) node_modules src/virtualtools/world/js/dist .stamp-*

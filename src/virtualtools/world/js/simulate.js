@@ -1,0 +1,133 @@
+// Running one placement: build, (optionally) noisify, then the original runner loop
+// (ORIGINAL-SEMANTICS §5.2, §6): the world clock advances by 0.1 *before* each world step,
+// a world step is floor(t / bts) sub-steps of bts plus one of (bts % t) -- the original's
+// reversed remainder, which gives 11 x 0.01 s per 0.1 s -- and the goal is checked after each
+// world step until it is won or the loop time reaches maxTime.
+'use strict';
+
+const { buildSpace } = require('./space');
+const { makeGoal, targetDistance } = require('./goals');
+const { checkPlacement, toolPolys } = require('./legality');
+const { applyNoise } = require('./noise');
+
+const DEFAULTS = {
+  maxTime: 20,
+  stepTime: 0.1,
+  bts: 0.01,
+  // Fast path: stop a run whose result is decided. Success stops every run; a run also stops
+  // (as a failure) when every dynamic body has moved slower than restSpeed px/s and
+  // restSpin rad/s for restHold world-seconds while no goal timer runs.
+  stopEarly: true,
+  restSpeed: 5,
+  restSpin: 0.05,
+  restHold: 0.3,
+  recordPath: false,
+  skipLegality: false,
+};
+
+function worldStep(space, clock, t, bts) {
+  clock.time += t;
+  const n = Math.floor(t / bts);
+  for (let i = 0; i < n; i++) space.step(bts);
+  space.step(bts % t);
+}
+
+function atRest(dynamic, speed, spin) {
+  const s2 = speed * speed;
+  for (const rec of dynamic) {
+    const b = rec.body;
+    if (b.vx * b.vx + b.vy * b.vy >= s2 || Math.abs(b.w) >= spin) return false;
+  }
+  return true;
+}
+
+function sample(dynamic, frames) {
+  for (let i = 0; i < dynamic.length; i++) {
+    const b = dynamic[i].body;
+    frames[i].push([b.p.x, b.p.y, b.a]);
+  }
+}
+
+function finalState(dynamic) {
+  return dynamic.map((r) => [r.name, r.body.p.x, r.body.p.y, r.body.a]);
+}
+
+function simulate(level, toolName, pos, options) {
+  const opts = Object.assign({}, DEFAULTS, options || {});
+  let polys = null;
+  if (toolName !== null && toolName !== undefined) {
+    const x = Number(pos[0]);
+    const y = Number(pos[1]);
+    if (!opts.skipLegality) {
+      const legality = checkPlacement(level, toolName, x, y);
+      if (!legality.legal) return { legal: false, reason: legality.reason, blocker: legality.object, success: false };
+    }
+    polys = toolPolys(level, toolName, x, y);
+  }
+  const world = buildSpace(level, polys);
+  const clock = { time: 0 };
+  const goal = makeGoal(world, level.gcond, clock);
+  if (opts.noise) applyNoise(world, goal, clock, level, opts.noise, opts.seed);
+
+  const dynamic = world.dynamic;
+  const frames = opts.recordPath ? dynamic.map(() => []) : null;
+  if (frames) sample(dynamic, frames);
+  let minDistance = targetDistance(goal);
+  const restSteps = Math.round(opts.restHold / opts.stepTime);
+  let rest = 0;
+  let loop = 0;
+  let steps = 0;
+  let success = false;
+  let stoppedEarly = false;
+  while (loop < opts.maxTime) {
+    worldStep(world.space, clock, opts.stepTime, opts.bts);
+    steps++;
+    loop += opts.stepTime;
+    if (frames) sample(dynamic, frames);
+    const d = targetDistance(goal);
+    if (d < minDistance) minDistance = d;
+    if (goal.won()) {
+      success = true;
+      break;
+    }
+    if (opts.stopEarly) {
+      rest = !goal.running() && atRest(dynamic, opts.restSpeed, opts.restSpin) ? rest + 1 : 0;
+      if (rest >= restSteps && loop < opts.maxTime) {
+        stoppedEarly = true;
+        break;
+      }
+    }
+  }
+  const result = {
+    legal: true,
+    reason: null,
+    success,
+    // A run stopped early is reported at the time-out, as the full run would be.
+    time: stoppedEarly ? timeoutTime(opts) : loop,
+    min_distance: minDistance,
+    steps,
+    stopped_early: stoppedEarly,
+    final: finalState(dynamic),
+  };
+  if (frames) result.path = { names: dynamic.map((r) => r.name), frames };
+  return result;
+}
+
+// The loop time the original reports for a run that times out (e.g. 20.000000000000014).
+function timeoutTime(opts) {
+  let t = 0;
+  while (t < opts.maxTime) t += opts.stepTime;
+  return t;
+}
+
+// A reference loop for benchmarks: the same scene stepped for the full horizon, no rules.
+function bareLoop(level, toolName, pos, options) {
+  const opts = Object.assign({}, DEFAULTS, options || {});
+  const polys = toolName ? toolPolys(level, toolName, Number(pos[0]), Number(pos[1])) : null;
+  const world = buildSpace(level, polys);
+  const n = Math.round(opts.maxTime / opts.stepTime) * (Math.floor(opts.stepTime / opts.bts) + 1);
+  for (let i = 0; i < n; i++) world.space.step(opts.bts);
+  return { steps: n };
+}
+
+module.exports = { simulate, bareLoop, DEFAULTS };

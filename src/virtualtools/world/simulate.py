@@ -1,0 +1,89 @@
+"""Simulating placements: ``simulate`` for one, ``is_legal``/``check_placement`` for the rule."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+from ..errors import PlacementError
+from .bridge import engine
+from .level import Level
+from .outcome import IllegalReason, Legality, Outcome
+
+
+def _position(position: Any) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in position)
+    except (TypeError, ValueError):
+        raise PlacementError(f"a position is two numbers (x, y), got {position!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise PlacementError(f"a position must be finite, got {position!r}")
+    return x, y
+
+
+def _tool(level: Level, tool: str) -> str:
+    if tool not in level.tools:
+        raise PlacementError(f"level {level.name or ''} has no tool {tool!r}; its tools are {list(level.tools)}".replace("  ", " "))
+    return tool
+
+
+def level_key(level: Level) -> tuple[str, dict]:
+    d = level.to_dict()
+    return level.content_hash(), d
+
+
+def core_options(max_time: float, stop_early: bool, record_path: bool) -> dict[str, Any]:
+    if not (max_time > 0 and math.isfinite(max_time)):
+        raise PlacementError(f"max_time must be a positive number of seconds, got {max_time!r}")
+    return {"maxTime": float(max_time), "stopEarly": bool(stop_early), "recordPath": bool(record_path)}
+
+
+def simulate(
+    level: Level,
+    tool: str,
+    position: Sequence[float],
+    *,
+    max_time: float = 20.0,
+    path: bool = True,
+    stop_early: bool = True,
+) -> Outcome:
+    """Place ``tool`` at ``position`` (world coordinates, y up; the tool's own origin) and run
+    the physics until success or ``max_time`` world-seconds.
+
+    ``stop_early`` ends runs whose result is decided (every body at rest, no goal timer
+    running) and reports them at the time-out, as the full run would end; it never changes an
+    outcome on the published human placements (see docs/engine.md). ``path=False`` skips
+    recording the trajectory.
+    """
+    x, y = _position(position)
+    key, d = level_key(level)
+    reply = engine().request(
+        "simulate",
+        level_key=key,
+        level_dict=d,
+        jobs=[{"tool": _tool(level, tool), "pos": [x, y]}],
+        options=core_options(max_time, stop_early, path),
+    )
+    return Outcome.from_core(reply["results"][0], with_path=path)
+
+
+def check_placement(level: Level, tool: str, position: Sequence[float]) -> Legality:
+    """The placement rule: inside the world, and touching nothing (solids, goal areas, blocks)."""
+    x, y = _position(position)
+    key, d = level_key(level)
+    r = engine().request("legal", level_key=key, level_dict=d, jobs=[{"tool": _tool(level, tool), "pos": [x, y]}])["results"][0]
+    return Legality(r["legal"], IllegalReason(r["reason"]) if r["reason"] else None, r["object"])
+
+
+def is_legal(level: Level, tool: str, position: Sequence[float]) -> bool:
+    return check_placement(level, tool, position).legal
+
+
+def simulate_no_action(level: Level, *, max_time: float = 20.0, path: bool = False, stop_early: bool = True) -> Outcome:
+    """The level run with no tool placed (the reward's baseline)."""
+    key, d = level_key(level)
+    reply = engine().request(
+        "simulate", level_key=key, level_dict=d, jobs=[{"tool": None, "pos": [0, 0]}], options=core_options(max_time, stop_early, path)
+    )
+    return Outcome.from_core(reply["results"][0], with_path=path)
