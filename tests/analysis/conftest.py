@@ -1,0 +1,17 @@
+"""Shared fixtures: the published tool-games data, read through ``../shared`` (never copied)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+TOOL_GAMES = Path(__file__).resolve().parents[2] / ".." / "shared" / "tool-games"
+ORIGINAL = TOOL_GAMES / "data" / "original_levels"
+
+
+@pytest.fixture(scope="session")
+def tool_games() -> Path:
+    if not TOOL_GAMES.is_dir():
+        pytest.skip("needs the published tool-games data at ../shared/tool-games (absent here)")
+    return TOOL_GAMES.resolve()
