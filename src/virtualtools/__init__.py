@@ -1,7 +1,7 @@
 """virtualtools: the Virtual Tools game and the Sample, Simulate, Update model."""
 
 from .errors import EngineError, LevelError, PlacementError, VirtualToolsError
-from .world import IllegalReason, Level, Outcome, is_legal, load_level, simulate
+from .world import IllegalReason, Level, NoiseModel, Outcome, is_legal, load_level, simulate, simulate_many
 
 __version__ = "0.1.0"
 
@@ -14,6 +14,6 @@ def engine_version() -> str:
 
 
 __all__ = [
-    "EngineError", "IllegalReason", "Level", "LevelError", "Outcome", "PlacementError",
-    "VirtualToolsError", "__version__", "engine_version", "is_legal", "load_level", "simulate",
+    "EngineError", "IllegalReason", "Level", "LevelError", "NoiseModel", "Outcome", "PlacementError",
+    "VirtualToolsError", "__version__", "engine_version", "is_legal", "load_level", "simulate", "simulate_many",
 ]

@@ -1,12 +1,14 @@
 """The game world: levels, the JS core and its bridge, simulation."""
 
+from .batch import simulate_many
 from .level import GoalCondition, Level, load_level, save_level
+from .noise import NoiseModel
 from .objects import Ball, Block, Compound, Container, Goal, Poly, Segment, WorldObject
 from .outcome import IllegalReason, Legality, Outcome, Path
 from .simulate import check_placement, is_legal, simulate, simulate_no_action
 
 __all__ = [
     "Ball", "Block", "Compound", "Container", "Goal", "GoalCondition", "IllegalReason", "Legality",
-    "Level", "Outcome", "Path", "Poly", "Segment", "WorldObject", "check_placement", "is_legal",
-    "load_level", "save_level", "simulate", "simulate_no_action",
+    "Level", "NoiseModel", "Outcome", "Path", "Poly", "Segment", "WorldObject", "check_placement", "is_legal",
+    "load_level", "save_level", "simulate", "simulate_many", "simulate_no_action",
 ]

@@ -111,6 +111,8 @@ class Level:
     extra: dict[str, Any] = field(default_factory=dict)
     name: str | None = field(default=None, compare=False)
     raw: dict[str, Any] | None = field(default=None, repr=False, compare=False)
+    # How the source file was laid out (separators, final newline), so saving reproduces it.
+    text_format: tuple[tuple[str, str], str] = field(default=((", ", ": "), ""), repr=False, compare=False)
 
     # ----- reading and writing -------------------------------------------------------------
     @classmethod
@@ -201,7 +203,8 @@ class Level:
             return False
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict())
+        separators, end = self.text_format
+        return json.dumps(self.to_dict(), separators=separators) + end
 
     def content_hash(self) -> str:
         """SHA-256 of the level's canonical JSON: the key the engine caches built levels by."""
@@ -260,7 +263,10 @@ def load_level(path: str | Path) -> Level:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise LevelError(f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", path=str(p)) from None
-    return Level.from_dict(data, source=str(p), name=p.stem)
+    level = Level.from_dict(data, source=str(p), name=p.stem)
+    compact = '": ' not in text and '", "' not in text
+    level.text_format = ((",", ":") if compact else (", ", ": "), text[len(text.rstrip()) :])
+    return level
 
 
 def save_level(level: Level, path: str | Path) -> None:

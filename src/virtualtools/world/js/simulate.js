@@ -8,7 +8,8 @@
 const { buildSpace } = require('./space');
 const { makeGoal, targetDistance } = require('./goals');
 const { checkPlacement, toolPolys } = require('./legality');
-const { applyNoise } = require('./noise');
+const { applyNoise, perturbPositions, gravityFactor } = require('./noise');
+const { makeRng } = require('./rng');
 
 const DEFAULTS = {
   maxTime: 20,
@@ -64,10 +65,20 @@ function simulate(level, toolName, pos, options) {
     }
     polys = toolPolys(level, toolName, x, y);
   }
-  const world = buildSpace(level, polys);
+  let built = { level, toolPolys: polys };
+  let rng = null;
+  let gFactor = 1;
+  if (opts.noise) {
+    rng = makeRng(opts.seed || 0);
+    gFactor = gravityFactor(opts.noise, rng);
+    if (Number(opts.noise.position_static || 0) > 0 || Number(opts.noise.position_moving || 0) > 0) {
+      built = perturbPositions(level, polys, opts.noise, rng);
+    }
+  }
+  const world = buildSpace(built.level, built.toolPolys);
   const clock = { time: 0 };
   const goal = makeGoal(world, level.gcond, clock);
-  if (opts.noise) applyNoise(world, goal, clock, level, opts.noise, opts.seed);
+  if (opts.noise) applyNoise(world, goal, opts.noise, rng, gFactor);
 
   const dynamic = world.dynamic;
   const frames = opts.recordPath ? dynamic.map(() => []) : null;
