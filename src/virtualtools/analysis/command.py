@@ -1,0 +1,65 @@
+"""``vtools report``: score run files against people and write the report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from ..errors import VirtualToolsError
+from .outcomes import ABCS_NORMS, Conventions
+from .report import build_report, table1_rows
+
+
+def _pairs(values: list[str], option: str) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for v in values:
+        name, sep, path = v.partition("=")
+        if not sep or not name or not path:
+            raise typer.BadParameter(f"expected NAME=PATH, got {v!r}", param_hint=option)
+        if name in out:
+            raise typer.BadParameter(f"the name {name!r} is given twice", param_hint=option)
+        out[name] = path
+    return out
+
+
+def report(
+    humans: Path = typer.Option(..., "--humans", help="People's placements (FullGameSuccessData.csv format)."),
+    model: list[str] = typer.Option(..., "--model", help="NAME=CSV: a model run file (or guessing_stats.csv); "
+                                    "repeat for several models. The first one is drawn in the placement maps."),
+    out: Path = typer.Option(..., "--out", help="Folder for report.md, report.html, metrics.json, figures/."),
+    levels: list[Path] = typer.Option([], "--levels", help="Folder of level JSON files, searched recursively; "
+                                      "repeatable. Needed for the placement maps."),
+    level_file: list[str] = typer.Option([], "--level-file", help="TRIAL=JSON: the file a trial was played on."),
+    launch_swap: bool = typer.Option(True, "--launch-swap/--no-launch-swap",
+                                     help="Trials Launch_A/B were played on the release's Launch_B/A.json."),
+    replicates: int = typer.Option(2000, "--replicates", min=0, help="Bootstrap replicates (0: no CIs)."),
+    seed: int = typer.Option(0, "--seed", help="Bootstrap seed."),
+    strict_time_limit: bool = typer.Option(False, "--strict-time-limit",
+                                           help="Drop a first placement made after 120 s too (rule H3)."),
+    guessing_capped: bool = typer.Option(False, "--guessing-capped", help="Score guessing like a model (G2, G3)."),
+    abcs_norm: str = typer.Option("paper", "--abcs-norm", help=f"ABCS normalisation, one of {list(ABCS_NORMS)}."),
+) -> None:
+    """Table 1 (with bootstrap CIs), per-level table and the paper's figures, from run files."""
+    if abcs_norm not in ABCS_NORMS:
+        raise typer.BadParameter(f"expected one of {list(ABCS_NORMS)}, got {abcs_norm!r}", param_hint="--abcs-norm")
+    conventions = Conventions(strict_time_limit=strict_time_limit, guessing_capped=guessing_capped,
+                              abcs_norm=abcs_norm)
+    try:
+        result = build_report(humans, _pairs(model, "--model"), out, level_dirs=levels, conventions=conventions,
+                              replicates=replicates, seed=seed, launch_swap=launch_swap,
+                              level_overrides=_pairs(level_file, "--level-file"))
+    except VirtualToolsError as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(1) from None
+    header, rows = table1_rows(result.comparison)
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    for r in [header, *rows]:
+        typer.echo("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)))
+    for note in result.comparison.notes:
+        typer.echo(note, err=True)
+    typer.echo(f"wrote {result.markdown}, {result.html}, {result.metrics}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("report")(report)
