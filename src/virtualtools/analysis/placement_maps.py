@@ -143,8 +143,10 @@ def _density(ax, rows, level: Level, grid: int = 80) -> None:
     for tool, dens in layers:
         rgba = np.zeros((grid, grid, 4))
         rgba[..., :3] = to_rgb(tool_color(tool, level.tool_order))
-        rgba[..., 3] = 0.85 * np.clip(dens / top, 0, 1) ** 0.5
-        ax.imshow(rgba, extent=(0, width, 0, height), origin="lower", zorder=6, interpolation="bilinear")
+        near = np.clip(dens / top, 0, 1)
+        rgba[..., 3] = np.where(near < 0.04, 0.0, 0.85 * near**0.6)  # no haze from far tails
+        # Under the objects (z 2-3), over the blocks: tools cannot be placed inside objects anyway.
+        ax.imshow(rgba, extent=(0, width, 0, height), origin="lower", zorder=1.5, interpolation="bilinear")
     ax.set_xlim(0, width)
     ax.set_ylim(0, height)
 
