@@ -105,3 +105,11 @@ def test_placement_maps_from_published_files(tool_games, tmp_path):
     first = people.placements[(people.placements["level"] == "Catapult") & people.placements["first"]]
     assert len(first) == 94  # every participant played Catapult once
     figures.save(fig, tmp_path / "maps.png")
+
+
+def test_package_exports_sensitivity_function():
+    import virtualtools.analysis as analysis
+
+    people, models, _ = _comparison()
+    res = analysis.sensitivity({"a": models[0]}, people, replicates=0)
+    assert res.points[0].total_abcs == pytest.approx(compare(people, [models[0]], replicates=0).models[0].total_abcs)

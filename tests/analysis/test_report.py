@@ -42,6 +42,7 @@ def test_report_writes_markdown_html_json(tmp_path, files):
     assert toy["name"] == "toy" and toy["accuracy"] == pytest.approx(1.0)
     assert toy["avg_attempts"] == pytest.approx(1.5)
     assert metrics["bootstrap"] == {"replicates": 50, "seed": 0}
+    assert metrics["rows"][0]["attempt_rmse"] is None  # people have no RMSE: null, not NaN
     for png in ("attempts.png", "accuracy.png", "curves_first_model.png"):
         assert (out / "figures" / png).stat().st_size > 1000
 

@@ -63,7 +63,7 @@ def build_report(
     report = Report(comparison, out)
     report.figures = _write_figures(comparison, people, datasets, out / "figures", level_dirs, launch_swap,
                                     level_overrides)
-    report.metrics.write_text(json.dumps(metrics_dict(comparison), indent=1, default=_json_default))
+    report.metrics.write_text(json.dumps(_no_nan(metrics_dict(comparison)), indent=1, default=str, allow_nan=False))
     report.markdown.write_text(_markdown(comparison, report.figures, out))
     report.html.write_text(_html(comparison, report.figures, out))
     return report
@@ -105,8 +105,15 @@ def metrics_dict(comparison: Comparison) -> dict:
     }
 
 
-def _json_default(value):
-    return None if isinstance(value, float) and math.isnan(value) else str(value)
+def _no_nan(value):
+    """NaN (a comparison column of the people's row, a CI that was not computed) as JSON null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _no_nan(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_no_nan(v) for v in value]
+    return value
 
 
 # ----- tables ----------------------------------------------------------------------------------
