@@ -16,12 +16,13 @@ const DEFAULTS = {
   stepTime: 0.1,
   bts: 0.01,
   // Fast path: stop a run whose result is decided. Success stops every run; a run also stops
-  // (as a failure) when every dynamic body has moved slower than restSpeed px/s and
-  // restSpin rad/s for restHold world-seconds while no goal timer runs.
+  // (as a failure) when, for restHold world-seconds, no dynamic body has moved faster than
+  // restSpeed px/s or turned faster than restSpin rad/s between samples, and no goal timer
+  // runs. The values are proven on the human replay (docs/engine.md).
   stopEarly: true,
-  restSpeed: 5,
-  restSpin: 0.05,
-  restHold: 0.3,
+  restSpeed: 1,
+  restSpin: 0.02,
+  restHold: 1.0,
   recordPath: false,
   skipLegality: false,
 };
@@ -33,13 +34,23 @@ function worldStep(space, clock, t, bts) {
   space.step(bts % t);
 }
 
-function atRest(dynamic, speed, spin) {
-  const s2 = speed * speed;
-  for (const rec of dynamic) {
-    const b = rec.body;
-    if (b.vx * b.vx + b.vy * b.vy >= s2 || Math.abs(b.w) >= spin) return false;
+// The largest displacement (px) and rotation (rad) of any dynamic body since the last sample;
+// `prev` holds the previous sample's poses and is updated in place.
+function motion(dynamic, prev) {
+  let move = 0;
+  let turn = 0;
+  for (let i = 0; i < dynamic.length; i++) {
+    const b = dynamic[i].body;
+    const q = prev[i];
+    const d = Math.hypot(b.p.x - q[0], b.p.y - q[1]);
+    const a = Math.abs(b.a - q[2]);
+    if (d > move) move = d;
+    if (a > turn) turn = a;
+    q[0] = b.p.x;
+    q[1] = b.p.y;
+    q[2] = b.a;
   }
-  return true;
+  return [move, turn];
 }
 
 function sample(dynamic, frames) {
@@ -84,6 +95,8 @@ function simulate(level, toolName, pos, options) {
   const frames = opts.recordPath ? dynamic.map(() => []) : null;
   if (frames) sample(dynamic, frames);
   let minDistance = targetDistance(goal);
+  const prev = dynamic.map((r) => [r.body.p.x, r.body.p.y, r.body.a]);
+  const trace = opts.trace ? [] : null;
   const restSteps = Math.round(opts.restHold / opts.stepTime);
   let rest = 0;
   let loop = 0;
@@ -101,8 +114,13 @@ function simulate(level, toolName, pos, options) {
       success = true;
       break;
     }
+    if (opts.stopEarly || trace) {
+      const [move, turn] = motion(dynamic, prev);
+      const still = move < opts.restSpeed * opts.stepTime && turn < opts.restSpin * opts.stepTime;
+      if (trace) trace.push([move / opts.stepTime, turn / opts.stepTime, goal.running() ? 1 : 0]);
+      rest = still && !goal.running() ? rest + 1 : 0;
+    }
     if (opts.stopEarly) {
-      rest = !goal.running() && atRest(dynamic, opts.restSpeed, opts.restSpin) ? rest + 1 : 0;
       if (rest >= restSteps && loop < opts.maxTime) {
         stoppedEarly = true;
         break;
@@ -121,6 +139,7 @@ function simulate(level, toolName, pos, options) {
     final: finalState(dynamic),
   };
   if (frames) result.path = { names: dynamic.map((r) => r.name), frames };
+  if (trace) result.trace = trace;
   return result;
 }
 
