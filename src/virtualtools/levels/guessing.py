@@ -1,0 +1,50 @@
+"""The exact guessing rate of a tool: the share of successful placements among all legal
+placements on a fixed grid, deterministic physics.
+
+Definition (stored with each bundled level as ``meta.guessing_grid``): positions
+x, y ∈ {offset, offset + step, ...} < 600 with ``step`` = 10 px and ``offset`` = 5 px (3,600
+points); illegal points are left out; each legal point is simulated for 20 world-seconds without
+noise. The rate is successes / legal points. A coarser grid with the same offset (step 30) is a
+subset of this one, which is what the tests recompute.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..world import Level
+from .batch import legal_mask, successes
+
+STEP = 10
+OFFSET = 5
+
+
+@dataclass(frozen=True)
+class GridRate:
+    tool: str
+    legal: int
+    successes: int
+    hits: tuple[tuple[float, float], ...]  # the successful grid points
+
+    @property
+    def rate(self) -> float:
+        return self.successes / self.legal if self.legal else 0.0
+
+
+def grid(step: int = STEP, offset: int = OFFSET) -> list[tuple[float, float]]:
+    vals = np.arange(offset, 600, step, dtype=float)
+    return [(float(x), float(y)) for x in vals for y in vals]
+
+
+def grid_rate(level: Level, tool: str, *, step: int = STEP, offset: int = OFFSET) -> GridRate:
+    points = grid(step, offset)
+    legal = [p for p, ok in zip(points, legal_mask(level, [(tool, p) for p in points])) if ok]
+    won = successes(level, [(tool, p) for p in legal])
+    hits = tuple(p for p, w in zip(legal, won) if w)
+    return GridRate(tool, len(legal), len(hits), hits)
+
+
+def guessing_rates(level: Level, *, step: int = STEP, offset: int = OFFSET) -> dict[str, GridRate]:
+    return {t: grid_rate(level, t, step=step, offset=offset) for t in level.tool_order}
