@@ -1,17 +1,15 @@
-"""Many placements on one level at once: one crossing of the process boundary per batch.
-
-Uses ``virtualtools.world.simulate_many`` when the world package has it; until then it sends
-one batch request to this process's JS worker, the same request ``simulate`` sends for one.
-"""
+"""Many placements on one level at once: legality in one request, simulation through
+``virtualtools.world.simulate_many`` (one crossing of the process boundary per chunk)."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
-from ..world import Level, Outcome, simulate_no_action
-from ..world.level import PLACED
+from ..world import Level, NoiseModel, Outcome, simulate_many, simulate_no_action
 from ..world.bridge import engine
-from ..world.simulate import core_options, level_key
+from ..world.level import PLACED
+from ..world.simulate import level_key
 
 Action = tuple[str, tuple[float, float]]
 CHUNK = 400  # placements per request: keeps replies small and progress visible
@@ -22,25 +20,22 @@ def legal_mask(level: Level, actions: Sequence[Action]) -> list[bool]:
     key, d = level_key(level)
     out: list[bool] = []
     for i in range(0, len(actions), CHUNK):
-        jobs = [{"tool": t, "pos": [float(x), float(y)]} for t, (x, y) in actions[i:i + CHUNK]]
+        jobs = [{"tool": t, "pos": [float(x), float(y)]} for t, (x, y) in actions[i : i + CHUNK]]
         out += [bool(r["legal"]) for r in engine().request("legal", level_key=key, level_dict=d, jobs=jobs)["results"]]
     return out
 
 
-def simulate_batch(level: Level, actions: Sequence[Action], *, max_time: float = 20.0, noise=None,
-                   seeds: Sequence[int] | None = None) -> list[Outcome]:
+def simulate_batch(
+    level: Level,
+    actions: Sequence[Action],
+    *,
+    max_time: float = 20.0,
+    noise: NoiseModel | None = None,
+    seeds: Sequence[int] | int | None = None,
+    executor: Any = None,
+) -> list[Outcome]:
     """Deterministic (or, with ``noise``, noisy) outcomes of ``actions``, without paths."""
-    if noise is not None:
-        from ..world import simulate_many  # noqa: PLC0415  (only the noisy path needs it)
-
-        return list(simulate_many(level, list(actions), noise=noise, seeds=list(seeds) if seeds is not None else None))
-    key, d = level_key(level)
-    out: list[Outcome] = []
-    for i in range(0, len(actions), CHUNK):
-        jobs = [{"tool": t, "pos": [float(x), float(y)]} for t, (x, y) in actions[i:i + CHUNK]]
-        reply = engine().request("simulate", level_key=key, level_dict=d, jobs=jobs, options=core_options(max_time, True, False))
-        out += [Outcome.from_core(r, with_path=False) for r in reply["results"]]
-    return out
+    return simulate_many(level, list(actions), noise=noise, seeds=seeds, executor=executor, max_time=max_time)
 
 
 def no_action_succeeds(level: Level) -> bool:
@@ -51,5 +46,5 @@ def no_action_succeeds(level: Level) -> bool:
     return simulate_no_action(level).success
 
 
-def successes(level: Level, actions: Sequence[Action]) -> list[bool]:
-    return [o.success for o in simulate_batch(level, actions)]
+def successes(level: Level, actions: Sequence[Action], *, executor: Any = None) -> list[bool]:
+    return [o.success for o in simulate_batch(level, actions, executor=executor)]

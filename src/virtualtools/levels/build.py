@@ -54,14 +54,21 @@ def clockwise(points: Sequence[Pt]) -> list[list[float]]:
 
 def regular(n: int, radius: float, centre: Pt = (0.0, 0.0)) -> list[list[float]]:
     """A regular n-gon, clockwise (the original tools approximate circles this way)."""
-    return clockwise([(centre[0] + radius * math.cos(2 * math.pi * k / n), centre[1] + radius * math.sin(2 * math.pi * k / n)) for k in range(n)])
+    return clockwise(
+        [
+            (centre[0] + radius * math.cos(2 * math.pi * k / n), centre[1] + radius * math.sin(2 * math.pi * k / n))
+            for k in range(n)
+        ]
+    )
 
 
 class Scene:
     """An ordered collection of objects; ``level()`` turns it into a :class:`Level`."""
 
     def __init__(self) -> None:
-        self.objects: dict[str, dict[str, Any]] = {n: {"type": "Poly", "color": "black", "density": 0, "vertices": v} for n, v in WALLS.items()}
+        self.objects: dict[str, dict[str, Any]] = {
+            n: {"type": "Poly", "color": "black", "density": 0, "vertices": v} for n, v in WALLS.items()
+        }
         self.blocks: dict[str, dict[str, Any]] = {}
 
     def _add(self, name: str, record: dict[str, Any]) -> str:
@@ -70,9 +77,13 @@ class Scene:
         self.objects[name] = record
         return name
 
-    def poly(self, name: str, vertices: list[list[float]], *, dynamic: bool = False, color: str | None = None, **extra: Any) -> str:
+    def poly(
+        self, name: str, vertices: list[list[float]], *, dynamic: bool = False, color: str | None = None, **extra: Any
+    ) -> str:
         color = color or ("blue" if dynamic else "black")
-        return self._add(name, {"type": "Poly", "color": color, "density": 1 if dynamic else 0, "vertices": vertices, **extra})
+        return self._add(
+            name, {"type": "Poly", "color": color, "density": 1 if dynamic else 0, "vertices": vertices, **extra}
+        )
 
     def box(self, name: str, x0: float, y0: float, x1: float, y1: float, **kw: Any) -> str:
         return self.poly(name, rect(x0, y0, x1, y1), **kw)
@@ -80,16 +91,53 @@ class Scene:
     def compound(self, name: str, polys: list[list[list[float]]], *, color: str = "blue", **extra: Any) -> str:
         return self._add(name, {"type": "Compound", "color": color, "density": 1, "polys": polys, **extra})
 
-    def ball(self, name: str, x: float, y: float, r: float, *, color: str = "red", dynamic: bool = True, **extra: Any) -> str:
-        return self._add(name, {"type": "Ball", "color": color, "density": 1 if dynamic else 0, "position": [_r(x), _r(y)], "radius": _r(r), **extra})
+    def ball(
+        self, name: str, x: float, y: float, r: float, *, color: str = "red", dynamic: bool = True, **extra: Any
+    ) -> str:
+        return self._add(
+            name,
+            {
+                "type": "Ball",
+                "color": color,
+                "density": 1 if dynamic else 0,
+                "position": [_r(x), _r(y)],
+                "radius": _r(r),
+                **extra,
+            },
+        )
 
-    def cup(self, name: str, x0: float, x1: float, y_bottom: float, height: float, *, width: float = 10, dynamic: bool = False,
-            color: str = "green") -> str:
+    def cup(
+        self,
+        name: str,
+        x0: float,
+        x1: float,
+        y_bottom: float,
+        height: float,
+        *,
+        width: float = 10,
+        dynamic: bool = False,
+        color: str = "green",
+    ) -> str:
         """A U-shaped Container whose wall centre-lines run at x0, x1 and y_bottom."""
-        pts = [[_r(x0), _r(y_bottom + height)], [_r(x0), _r(y_bottom)], [_r(x1), _r(y_bottom)], [_r(x1), _r(y_bottom + height)]]
+        pts = [
+            [_r(x0), _r(y_bottom + height)],
+            [_r(x0), _r(y_bottom)],
+            [_r(x1), _r(y_bottom)],
+            [_r(x1), _r(y_bottom + height)],
+        ]
         outer = "blue" if dynamic else "black"
-        return self._add(name, {"type": "Container", "color": outer, "density": 1 if dynamic else 0, "points": pts, "width": width,
-                                "innerColor": color, "outerColor": outer})
+        return self._add(
+            name,
+            {
+                "type": "Container",
+                "color": outer,
+                "density": 1 if dynamic else 0,
+                "points": pts,
+                "width": width,
+                "innerColor": color,
+                "outerColor": outer,
+            },
+        )
 
     def goal(self, name: str, x0: float, y0: float, x1: float, y1: float) -> str:
         return self._add(name, {"type": "Goal", "color": "green", "density": 0, "vertices": rect(x0, y0, x1, y1)})
@@ -98,11 +146,26 @@ class Scene:
         self.blocks[name] = {"color": "grey", "vertices": rect(x0, y0, x1, y1)}
         return name
 
-    def level(self, tools: dict[str, list[list[list[float]]]], gcond: dict[str, Any], text: str, *, name: str | None = None,
-              meta: dict[str, Any] | None = None) -> Level:
+    def level(
+        self,
+        tools: dict[str, list[list[list[float]]]],
+        gcond: dict[str, Any],
+        text: str,
+        *,
+        name: str | None = None,
+        meta: dict[str, Any] | None = None,
+    ) -> Level:
         d: dict[str, Any] = {
-            "world": {"dims": [600, 600], "bts": 0.01, "gravity": 200, "defaults": dict(DEFAULTS), "objects": self.objects,
-                      "blocks": self.blocks, "constraints": {}, "gcond": gcond},
+            "world": {
+                "dims": [600, 600],
+                "bts": 0.01,
+                "gravity": 200,
+                "defaults": dict(DEFAULTS),
+                "objects": self.objects,
+                "blocks": self.blocks,
+                "constraints": {},
+                "gcond": gcond,
+            },
             "tools": tools,
             "toolNames": list(tools),
             "sucText": text,

@@ -2,23 +2,24 @@
 placements on a fixed grid, deterministic physics.
 
 Definition (stored with each bundled level as ``meta.guessing_grid``): positions
-x, y ∈ {offset, offset + step, ...} < 600 with ``step`` = 10 px and ``offset`` = 5 px (3,600
+x, y ∈ {offset, offset + step, ...} < 600 with ``step`` = 20 px and ``offset`` = 10 px (900
 points); illegal points are left out; each legal point is simulated for 20 world-seconds without
-noise. The rate is successes / legal points. A coarser grid with the same offset (step 30) is a
-subset of this one, which is what the tests recompute.
+noise. The rate is successes / legal points. The successful points are stored too, so a coarser
+grid with the same offset (a subset of this one) can be recomputed and compared exactly.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..world import Level
 from .batch import legal_mask, successes
 
-STEP = 10
-OFFSET = 5
+STEP = 20
+OFFSET = 10
 
 
 @dataclass(frozen=True)
@@ -38,13 +39,15 @@ def grid(step: int = STEP, offset: int = OFFSET) -> list[tuple[float, float]]:
     return [(float(x), float(y)) for x in vals for y in vals]
 
 
-def grid_rate(level: Level, tool: str, *, step: int = STEP, offset: int = OFFSET) -> GridRate:
+def grid_rate(level: Level, tool: str, *, step: int = STEP, offset: int = OFFSET, executor: Any = None) -> GridRate:
     points = grid(step, offset)
-    legal = [p for p, ok in zip(points, legal_mask(level, [(tool, p) for p in points])) if ok]
-    won = successes(level, [(tool, p) for p in legal])
-    hits = tuple(p for p, w in zip(legal, won) if w)
+    legal = [p for p, ok in zip(points, legal_mask(level, [(tool, p) for p in points]), strict=False) if ok]
+    won = successes(level, [(tool, p) for p in legal], executor=executor)
+    hits = tuple(p for p, w in zip(legal, won, strict=False) if w)
     return GridRate(tool, len(legal), len(hits), hits)
 
 
-def guessing_rates(level: Level, *, step: int = STEP, offset: int = OFFSET) -> dict[str, GridRate]:
-    return {t: grid_rate(level, t, step=step, offset=offset) for t in level.tool_order}
+def guessing_rates(
+    level: Level, *, step: int = STEP, offset: int = OFFSET, executor: Any = None
+) -> dict[str, GridRate]:
+    return {t: grid_rate(level, t, step=step, offset=offset, executor=executor) for t in level.tool_order}

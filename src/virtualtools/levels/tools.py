@@ -60,8 +60,9 @@ def transform(tool: Tool, *, quarter_turns: int = 0, scale: float = 1.0) -> Tool
     return [[[round(x * shrink, 2), round(y * shrink, 2)] for x, y in poly] for poly in out]
 
 
-def draw_tools(rng: np.random.Generator, k: int = 3, *, scale: tuple[float, float] = (0.7, 1.3),
-               names: list[str] | None = None) -> dict[str, Tool]:
+def draw_tools(
+    rng: np.random.Generator, k: int = 3, *, scale: tuple[float, float] = (0.7, 1.3), names: list[str] | None = None
+) -> dict[str, Tool]:
     """``k`` distinct pool shapes, each rotated by a random multiple of 90° and resized (S3.2)."""
     names = names or sorted(POOL)
     picked = rng.choice(len(names), size=k, replace=False)

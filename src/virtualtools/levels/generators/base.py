@@ -37,7 +37,9 @@ class GenerationFailed(VirtualToolsError):
 
     def __init__(self, template: str, seed: int, rejections: Counter):
         self.rejections = rejections
-        super().__init__(f"template {template!r}, seed {seed}: no level passed the filter in {MAX_DRAWS} draws ({dict(rejections)})")
+        super().__init__(
+            f"template {template!r}, seed {seed}: no level passed the filter in {MAX_DRAWS} draws ({dict(rejections)})"
+        )
 
 
 @dataclass(frozen=True)
@@ -62,8 +64,8 @@ class Template:
         x0, y0, x1, y1 = self.region(params)
         tools = rng.choice(level.tool_order, size=CANDIDATES)
         pts = np.column_stack([rng.uniform(x0, x1, CANDIDATES), rng.uniform(y0, y1, CANDIDATES)])
-        actions = [(str(t), (round(float(x), 1), round(float(y), 1))) for t, (x, y) in zip(tools, pts)]
-        legal = [a for a, ok in zip(actions, legal_mask(level, actions)) if ok][:FILTER_PLACEMENTS]
+        actions = [(str(t), (round(float(x), 1), round(float(y), 1))) for t, (x, y) in zip(tools, pts, strict=False)]
+        legal = [a for a, ok in zip(actions, legal_mask(level, actions), strict=False) if ok][:FILTER_PLACEMENTS]
         if len(legal) < FILTER_PLACEMENTS:
             raise DegenerateLevel("region-mostly-illegal", f"{len(legal)} legal of {CANDIDATES}")
         return sum(successes(level, legal)) / len(legal)
@@ -85,9 +87,14 @@ class Template:
                 rejections[e.reason] += 1
                 continue
             level.extra["meta"] = {
-                "generator": self.name, "version": self.version, "seed": int(seed), "draw": draw,
-                "filter_rate": rate, "filter_region": [round(v, 1) for v in self.region(params)],
-                "params": {k: round(v, 3) for k, v in params.items()}, "concept": self.concept,
+                "generator": self.name,
+                "version": self.version,
+                "seed": int(seed),
+                "draw": draw,
+                "filter_rate": rate,
+                "filter_region": [round(v, 1) for v in self.region(params)],
+                "params": {k: round(v, 3) for k, v in params.items()},
+                "concept": self.concept,
             }
             level.name = f"{self.name}_{seed}"
             return level
