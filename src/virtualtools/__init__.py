@@ -14,6 +14,18 @@ def engine_version() -> str:
 
 
 __all__ = [
-    "EngineError", "IllegalReason", "Level", "LevelError", "NoiseModel", "Outcome", "PlacementError",
-    "VirtualToolsError", "__version__", "engine_version", "is_legal", "load_level", "simulate", "simulate_many",
+    "EngineError",
+    "IllegalReason",
+    "Level",
+    "LevelError",
+    "NoiseModel",
+    "Outcome",
+    "PlacementError",
+    "VirtualToolsError",
+    "__version__",
+    "engine_version",
+    "is_legal",
+    "load_level",
+    "simulate",
+    "simulate_many",
 ]

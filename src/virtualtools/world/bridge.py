@@ -110,7 +110,9 @@ class Engine:
             raise EngineError(reply.get("error", "unknown error in the JS core"))
         return reply
 
-    def request(self, op: str, level_key: str | None = None, level_dict: dict | None = None, **payload: Any) -> dict[str, Any]:
+    def request(
+        self, op: str, level_key: str | None = None, level_dict: dict | None = None, **payload: Any
+    ) -> dict[str, Any]:
         """Send one request; ``level_dict`` is sent once per worker for each ``level_key``."""
         with self._lock:
             if self._proc is None or self._proc.poll() is not None:

@@ -66,12 +66,16 @@ def simulate_cmd(
         console.print(f"{level.name} {tool} at {at}: [yellow]illegal[/yellow] ({out.reason.value}: {out.blocker})")
         return
     verdict = "[green]success[/green]" if out.success else "[red]failure[/red]"
-    console.print(f"{level.name} {tool} at {at}: {verdict} at t = {out.time:.1f} s, min distance {out.min_distance:.2f} px")
+    console.print(
+        f"{level.name} {tool} at {at}: {verdict} at t = {out.time:.1f} s, min distance {out.min_distance:.2f} px"
+    )
 
 
 def replay_humans_cmd(
     levels: Annotated[list[Path], typer.Option("--levels", help="Folder(s) of level files; repeat for several")],
-    humans: Annotated[Path, typer.Option("--humans", help="Human placements CSV (ID, Trial, Tool, PosX, PosY, SuccessPlace)")],
+    humans: Annotated[
+        Path, typer.Option("--humans", help="Human placements CSV (ID, Trial, Tool, PosX, PosY, SuccessPlace)")
+    ],
     json_out: Annotated[Path | None, typer.Option("--json", help="Write every placement's result here")] = None,
     map_: Annotated[list[str], typer.Option("--map", help="TRIAL=FILE_STEM: play a trial on another file")] = [],  # noqa: B006
     original_release: Annotated[
@@ -108,12 +112,16 @@ def replay_humans_cmd(
         table.add_column(col, justify="right" if col not in ("trial", "file") else "left")
     for trial, r in result.per_level().iterrows():
         table.add_row(
-            trial, r["level_file"], *(str(int(r[c])) for c in ("placements", "human_successes", "engine_successes", "illegal", "agree"))
+            trial,
+            r["level_file"],
+            *(str(int(r[c])) for c in ("placements", "human_successes", "engine_successes", "illegal", "agree")),
         )
     console.print(table)
     console.print(f"agreement: [bold]{result.agreement}/{result.total}[/bold] recorded outcomes reproduced")
     for _, d in result.disagreements().iterrows():
-        console.print(f"  differs: {d['subject']} {d['trial']} {d['tool']} ({d['x']}, {d['y']}): human {d['human_success']}")
+        console.print(
+            f"  differs: {d['subject']} {d['trial']} {d['tool']} ({d['x']}, {d['y']}): human {d['human_success']}"
+        )
     if json_out:
         json_out.write_text(result.rows.to_json(orient="records", indent=1))
         console.print(f"wrote {json_out}")
@@ -137,7 +145,8 @@ def levels_cmd(folder: Annotated[Path, typer.Argument(help="A folder of level fi
         goal_kind = ""
         if g and g.goal in lv.objects:
             o = lv.objects[g.goal]
-            goal_kind = f"{g.goal} ({o.TYPE}{', moving' if isinstance(o, Container | Goal) and o.is_dynamic(lv.default_density) else ''})"
+            moving = isinstance(o, Container | Goal) and o.is_dynamic(lv.default_density)
+            goal_kind = f"{g.goal} ({o.TYPE}{', moving' if moving else ''})"
         target = ", ".join(g.targets) if g else ""
         tools = "; ".join(f"{n}:{'+'.join(str(len(p)) for p in lv.tools[n])}" for n in lv.tool_order)
         table.add_row(

@@ -90,7 +90,15 @@ class World:
     dims: Vec = (600.0, 600.0)
     bts: float = 0.01
     gravity: float = 200.0
-    defaults: dict[str, Any] = field(default_factory=lambda: {"density": 1, "friction": 0.5, "elasticity": 0.5, "color": "black", "bk_color": "white"})
+    defaults: dict[str, Any] = field(
+        default_factory=lambda: {
+            "density": 1,
+            "friction": 0.5,
+            "elasticity": 0.5,
+            "color": "black",
+            "bk_color": "white",
+        }
+    )
     constraints: dict[str, Any] = field(default_factory=dict)
     raw: dict[str, Any] | None = field(default=None, repr=False, compare=False)
 
@@ -170,9 +178,16 @@ class Level:
         """The original format; unchanged parts are written exactly as they were read."""
         w_raw = self.world.raw or {}
         world: dict[str, Any] = dict(w_raw) if w_raw else {}
-        world["dims"] = _keep(w_raw, "dims", [emit_number(self.world.dims[0]), emit_number(self.world.dims[1])], lambda v: (float(v[0]), float(v[1])) == self.world.dims)
+        world["dims"] = _keep(
+            w_raw,
+            "dims",
+            [emit_number(self.world.dims[0]), emit_number(self.world.dims[1])],
+            lambda v: (float(v[0]), float(v[1])) == self.world.dims,
+        )
         world["bts"] = _keep(w_raw, "bts", emit_number(self.world.bts), lambda v: float(v) == self.world.bts)
-        world["gravity"] = _keep(w_raw, "gravity", emit_number(self.world.gravity), lambda v: float(v) == self.world.gravity)
+        world["gravity"] = _keep(
+            w_raw, "gravity", emit_number(self.world.gravity), lambda v: float(v) == self.world.gravity
+        )
         world["defaults"] = self.world.defaults
         world["objects"] = {n: o.to_dict() for n, o in self.objects.items()}
         world["blocks"] = {n: b.to_dict() for n, b in self.blocks.items()}
@@ -180,7 +195,10 @@ class Level:
         world["gcond"] = self.gcond.to_dict() if self.gcond else None
         out: dict[str, Any] = dict(self.raw) if self.raw else {}
         out["world"] = world
-        out["tools"] = {n: [emit_points(p) for p in polys] if not self._tool_unchanged(n) else self.raw["tools"][n] for n, polys in self.tools.items()}
+        out["tools"] = {
+            n: [emit_points(p) for p in polys] if not self._tool_unchanged(n) else self.raw["tools"][n]
+            for n, polys in self.tools.items()
+        }
         if self.tool_names is not None or "toolNames" in out:
             out["toolNames"] = self.tool_names if self.tool_names is not None else list(self.tools)
         elif not self.raw:
@@ -227,7 +245,9 @@ class Level:
                     raise ctx.at(key).error(f"no object named {n!r}")
         goal = self.objects[self.gcond.goal]
         if self.gcond.type in ("SpecificInGoal", "ManyInGoal", "AnyInGoal") and not isinstance(goal, Container | Goal):
-            raise ctx.at("goal").error(f"{self.gcond.type} needs a Goal or Container, {self.gcond.goal!r} is a {goal.TYPE}")
+            raise ctx.at("goal").error(
+                f"{self.gcond.type} needs a Goal or Container, {self.gcond.goal!r} is a {goal.TYPE}"
+            )
 
     # ----- conveniences --------------------------------------------------------------------
     @property

@@ -51,7 +51,13 @@ _COMMON = [
     Field("density", "density", _opt_number, emit_number, optional=True),
     Field("friction", "friction", _opt_number, emit_number, optional=True),
     Field("elasticity", "elasticity", _opt_number, emit_number, optional=True),
-    Field("velocity", "velocity", lambda v, c: None if v is None else vec(v, c), lambda v: [emit_number(v[0]), emit_number(v[1])], optional=True),
+    Field(
+        "velocity",
+        "velocity",
+        lambda v, c: None if v is None else vec(v, c),
+        lambda v: [emit_number(v[0]), emit_number(v[1])],
+        optional=True,
+    ),
 ]
 
 
@@ -75,7 +81,9 @@ class WorldObject:
         return d != 0
 
     def to_dict(self) -> dict[str, Any]:
-        return emit_record(self, [Field("type", "TYPE", _same, _same)] + _COMMON + self.FIELDS, self.raw, {"type": self.TYPE})
+        return emit_record(
+            self, [Field("type", "TYPE", _same, _same)] + _COMMON + self.FIELDS, self.raw, {"type": self.TYPE}
+        )
 
     @classmethod
     def parse(cls, name: str, d: dict[str, Any], ctx: Ctx) -> WorldObject:
@@ -161,9 +169,7 @@ def _positive(x: float, ctx: Ctx) -> float:
     return x
 
 
-OBJECT_TYPES: dict[str, type[WorldObject]] = {
-    cls.TYPE: cls for cls in (Poly, Ball, Segment, Container, Compound, Goal)
-}
+OBJECT_TYPES: dict[str, type[WorldObject]] = {cls.TYPE: cls for cls in (Poly, Ball, Segment, Container, Compound, Goal)}
 
 
 def parse_object(name: str, d: Any, ctx: Ctx) -> WorldObject:

@@ -33,7 +33,8 @@ class Legality:
             return "legal"
         if self.reason is IllegalReason.OUTSIDE:
             return "illegal: the position is outside the world"
-        return f"illegal: the tool {'touches or overlaps' if self.reason else 'hits'} {self.reason.value if self.reason else ''} {self.blocker!r}".replace("  ", " ")
+        what = {IllegalReason.OVERLAP: "the object", IllegalReason.GOAL: "the goal area of", IllegalReason.BLOCK: "the block"}
+        return f"illegal: the tool touches or overlaps {what[self.reason]} {self.blocker!r}"
 
 
 @dataclass(frozen=True)

@@ -51,7 +51,9 @@ class ReplayResult:
                 "human_successes": g["human_success"].sum(),
                 "engine_successes": g["engine_success"].sum(),
                 "illegal": (~g["legal"].apply(lambda s: s.astype(bool))).groupby(level=0).sum(),
-                "agree": g.apply(lambda d: int((d["engine_success"] == d["human_success"]).sum()), include_groups=False),
+                "agree": g.apply(
+                    lambda d: int((d["engine_success"] == d["human_success"]).sum()), include_groups=False
+                ),
             }
         )
 

@@ -24,7 +24,9 @@ def _position(position: Any) -> tuple[float, float]:
 
 def _tool(level: Level, tool: str) -> str:
     if tool not in level.tools:
-        raise PlacementError(f"level {level.name or ''} has no tool {tool!r}; its tools are {list(level.tools)}".replace("  ", " "))
+        raise PlacementError(
+            f"level {level.name or ''} has no tool {tool!r}; its tools are {list(level.tools)}".replace("  ", " ")
+        )
     return tool
 
 
@@ -72,7 +74,9 @@ def check_placement(level: Level, tool: str, position: Sequence[float]) -> Legal
     """The placement rule: inside the world, and touching nothing (solids, goal areas, blocks)."""
     x, y = _position(position)
     key, d = level_key(level)
-    r = engine().request("legal", level_key=key, level_dict=d, jobs=[{"tool": _tool(level, tool), "pos": [x, y]}])["results"][0]
+    r = engine().request("legal", level_key=key, level_dict=d, jobs=[{"tool": _tool(level, tool), "pos": [x, y]}])[
+        "results"
+    ][0]
     return Legality(r["legal"], IllegalReason(r["reason"]) if r["reason"] else None, r["object"])
 
 
@@ -84,6 +88,19 @@ def simulate_no_action(level: Level, *, max_time: float = 20.0, path: bool = Fal
     """The level run with no tool placed (the reward's baseline)."""
     key, d = level_key(level)
     reply = engine().request(
-        "simulate", level_key=key, level_dict=d, jobs=[{"tool": None, "pos": [0, 0]}], options=core_options(max_time, stop_early, path)
+        "simulate",
+        level_key=key,
+        level_dict=d,
+        jobs=[{"tool": None, "pos": [0, 0]}],
+        options=core_options(max_time, stop_early, path),
     )
     return Outcome.from_core(reply["results"][0], with_path=path)
+
+
+def describe(level: Level, tool: str | None = None, position: Sequence[float] = (0.0, 0.0)) -> list[dict[str, Any]]:
+    """The bodies the engine builds (mass, moment, position, shapes in body coordinates), with
+    the tool placed when given: for inspecting a level and for testing the construction."""
+    x, y = _position(position)
+    key, d = level_key(level)
+    t = _tool(level, tool) if tool is not None else None
+    return engine().request("describe", level_key=key, level_dict=d, tool=t, pos=[x, y])["bodies"]

@@ -15,5 +15,6 @@ await build({
   mainFields: ['main'],
   target: 'es2019',
   legalComments: 'inline',
+  inject: [path.join(here, 'mathshim.mjs')],
   logLevel: 'warning',
 });

@@ -3,6 +3,8 @@
 // world.time - entry >= duration, checked by the runner after every 0.1 s world step.
 'use strict';
 
+const sq = (v) => v * v;
+
 const { SOLID, SENSOR } = require('./space');
 
 function insideSensor(goalRec, body) {
@@ -164,7 +166,7 @@ function distanceToGoal(goalState, px, py) {
     const len2 = dx * dx + dy * dy;
     let t = len2 > 0 ? ((px - a.x) * dx + (py - a.y) * dy) / len2 : 0;
     t = t < 0 ? 0 : t > 1 ? 1 : t;
-    return Math.hypot(a.x + t * dx - px, a.y + t * dy - py);
+    return Math.sqrt(sq(a.x + t * dx - px) + sq(a.y + t * dy - py));
   }
   return Math.max(0, g.sensor ? g.sensor.nearestPointQuery(p).d : Infinity);
 }

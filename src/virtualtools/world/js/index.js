@@ -6,6 +6,8 @@
 const { prepareLevel } = require('./level');
 const { checkPlacement } = require('./legality');
 const { simulate, bareLoop } = require('./simulate');
+const { buildSpace } = require('./space');
+const { toolPolys } = require('./legality');
 
 const ENGINE = 'chipmunk-js 6.1.1';
 
@@ -16,4 +18,24 @@ function simulateMany(level, jobs, options) {
   );
 }
 
-module.exports = { ENGINE, prepareLevel, checkPlacement, simulate, simulateMany, bareLoop };
+// The built bodies and shapes (world coordinates) for inspection and tests.
+function describe(level, toolName, pos) {
+  const polys = toolName ? toolPolys(level, toolName, Number(pos[0]), Number(pos[1])) : null;
+  const world = buildSpace(level, polys);
+  const shape = (s) => {
+    const out = { sensor: !!s.sensor, type: s.type, collision_type: s.collision_type, friction: s.u, elasticity: s.e };
+    if (s.type === 'poly') out.verts = s.verts.slice();
+    if (s.type === 'circle') out.center = [s.c.x, s.c.y], out.radius = s.r;
+    return out;
+  };
+  return world.records.map((r) => ({
+    name: r.name,
+    dynamic: r.dynamic,
+    mass: r.body ? r.body.m : null,
+    moment: r.body ? r.body.i : null,
+    position: r.body ? [r.body.p.x, r.body.p.y] : null,
+    shapes: r.shapes.concat(r.sensorShapes).map(shape),
+  }));
+}
+
+module.exports = { ENGINE, prepareLevel, checkPlacement, simulate, simulateMany, bareLoop, describe };

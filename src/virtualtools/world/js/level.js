@@ -3,6 +3,8 @@
 // simulation (ORIGINAL-SEMANTICS §2-§3).
 'use strict';
 
+const sq = (v) => v * v;
+
 const G = require('./geometry');
 
 const num = (v) => Number(v);
@@ -26,8 +28,8 @@ function containerWalls(points, r) {
       const p = points[i - 1];
       const q = points[i];
       const s = points[i + 1];
-      const l1 = Math.hypot(q[0] - p[0], q[1] - p[1]) || 1;
-      const l2 = Math.hypot(s[0] - q[0], s[1] - q[1]) || 1;
+      const l1 = Math.sqrt(sq(q[0] - p[0]) + sq(q[1] - p[1])) || 1;
+      const l2 = Math.sqrt(sq(s[0] - q[0]) + sq(s[1] - q[1])) || 1;
       const nx = -(q[1] - p[1]) / l1 - (s[1] - q[1]) / l2;
       const ny = (q[0] - p[0]) / l1 + (s[0] - q[0]) / l2;
       off[i] = [sign(nx) * r, sign(ny) * r];

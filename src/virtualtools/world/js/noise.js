@@ -15,6 +15,8 @@
 // offset, kept only if it touches exactly the objects it touched before (within TOUCH px).
 'use strict';
 
+const sq = (v) => v * v;
+
 const G = require('./geometry');
 const { containerWalls, containerSensor } = require('./level');
 const { SOLID } = require('./space');
@@ -64,7 +66,7 @@ function primDistance(a, b) {
   if (a.kind === 'poly') return G.distanceToPrimitive(a.verts, b);
   if (b.kind === 'poly') return G.distanceToPrimitive(b.verts, a);
   if (a.kind === 'circle' && b.kind === 'circle') {
-    return Math.max(0, Math.hypot(a.c[0] - b.c[0], a.c[1] - b.c[1]) - a.r - b.r);
+    return Math.max(0, Math.sqrt(sq(a.c[0] - b.c[0]) + sq(a.c[1] - b.c[1])) - a.r - b.r);
   }
   // Circle or capsule against a capsule: distance between their core segments or points.
   const seg = (s) => (s.kind === 'segment' ? s.ends : [s.c, s.c]);

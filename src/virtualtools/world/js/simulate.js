@@ -5,6 +5,8 @@
 // world step until it is won or the loop time reaches maxTime.
 'use strict';
 
+const sq = (v) => v * v;
+
 const { buildSpace } = require('./space');
 const { makeGoal, targetDistance } = require('./goals');
 const { checkPlacement, toolPolys } = require('./legality');
@@ -42,7 +44,7 @@ function motion(dynamic, prev) {
   for (let i = 0; i < dynamic.length; i++) {
     const b = dynamic[i].body;
     const q = prev[i];
-    const d = Math.hypot(b.p.x - q[0], b.p.y - q[1]);
+    const d = Math.sqrt(sq(b.p.x - q[0]) + sq(b.p.y - q[1]));
     const a = Math.abs(b.a - q[2]);
     if (d > move) move = d;
     if (a > turn) turn = a;

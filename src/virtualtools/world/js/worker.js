@@ -28,6 +28,8 @@ function handle(req) {
       return {};
     case 'legal':
       return { results: req.jobs.map((j) => VT.checkPlacement(level(req.key), j.tool, Number(j.pos[0]), Number(j.pos[1]))) };
+    case 'describe':
+      return { bodies: VT.describe(level(req.key), req.tool, req.pos) };
     case 'simulate':
       return { results: VT.simulateMany(level(req.key), req.jobs, req.options || {}) };
     case 'bare': {

@@ -1,0 +1,84 @@
+"""The engine against the published experiment: every human placement replayed, success times,
+and the final state of every distinct legal placement to the last bit."""
+
+from __future__ import annotations
+
+import csv
+from collections import defaultdict
+
+import pandas as pd
+import pytest
+
+from virtualtools import load_level, simulate_many
+from virtualtools.world.replay import ORIGINAL_RELEASE_MAP, read_humans, replay_humans
+
+pytestmark = [pytest.mark.fidelity, pytest.mark.slow]
+
+# The one recorded outcome the intended legality rule does not give: the tool's edge is 2 px
+# below the Blocker and on the same line as its side. The authors' Chipmunk-7 legality check
+# falsely reports contact there (collinear edges), so the record says failure; chipmunk-js and
+# exact geometry call it legal, and it succeeds at 6.3 s (the reference's js_success too).
+KNOWN_DIFFERENCE = [("Subj_85", "Prevention_B", "obj1", 455.0, 358.0)]
+
+
+@pytest.fixture(scope="module")
+def replay(tool_games):
+    humans = read_humans(tool_games / "data" / "original_levels" / "humans" / "FullGameSuccessData.csv")
+    dirs = [tool_games / "levels" / "Original", tool_games / "levels" / "Fork"]
+    return replay_humans(humans, dirs, trial_map=ORIGINAL_RELEASE_MAP, executor=2)
+
+
+def test_replay_reproduces_the_recorded_outcomes(replay):
+    assert replay.total == 6547
+    diffs = replay.disagreements()
+    assert [(d.subject, d.trial, d.tool, d.x, d.y) for d in diffs.itertuples()] == KNOWN_DIFFERENCE
+    assert replay.agreement == 6546
+
+
+def test_success_times_match_the_original_engine(replay, tool_games):
+    # One human row is logged twice (Subj_33, Shafts_B); compare each distinct record once.
+    ref = pd.read_csv(tool_games / "reference" / "replay_reference.csv").drop_duplicates(
+        ["subject", "human_trial", "attempt"]
+    )
+    rows = replay.rows.drop_duplicates(["subject", "trial", "attempt"])
+    merged = rows.merge(
+        ref,
+        left_on=["subject", "trial", "attempt", "tool", "x", "y"],
+        right_on=["subject", "human_trial", "attempt", "tool", "x", "y"],
+        validate="one_to_one",
+    )
+    assert len(merged) == len(rows) == len(ref) == 6546
+    # The reference simulates placements its own checker calls illegal; compare where legal.
+    legal = merged[merged["eps_legal"]]
+    assert (legal["engine_success"] == legal["js_success"]).all()
+    won = merged[merged["js_success"] & merged["engine_success"]]
+    assert len(won) == 1270  # all 1,271 distinct successes but Gap obj1 (320, 285), which is illegal
+    mine = won["engine_time"].map(lambda t: f"{t:.2f}")
+    theirs = won["js_time"].map(lambda t: f"{t:.2f}")
+    assert (mine == theirs).all(), won[mine != theirs][["trial", "tool", "x", "y", "engine_time", "js_time"]]
+
+
+def test_final_states_are_bit_identical(tool_games):
+    by_level = defaultdict(list)
+    with open(tool_games / "reference" / "final_states.csv") as f:
+        for row in csv.DictReader(f):
+            by_level[row["level_json"]].append(row)
+    assert sum(map(len, by_level.values())) == 6379
+    identical = 0
+    misses = []
+    for name, rows in sorted(by_level.items()):
+        path = next(p for p in (tool_games / "levels").glob(f"*/{name}.json"))
+        level = load_level(path)
+        outcomes = simulate_many(
+            level, [(r["tool"], (float(r["x"]), float(r["y"]))) for r in rows], executor=2, stop_early=False
+        )
+        for r, o in zip(rows, outcomes):
+            want = {}
+            for item in r["state"].split():
+                obj, x, y, a = item.rsplit(":", 3)
+                want[obj] = (float(x), float(y), float(a))
+            if o.final_state == want and o.success == (r["success"] == "True"):
+                identical += 1
+            else:
+                misses.append((name, r["tool"], r["x"], r["y"]))
+    assert identical == 6379, misses[:10]

@@ -1,0 +1,132 @@
+"""Loading and saving the original format: lossless on every shared file, clear errors."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from handmade import make_level
+from virtualtools import LevelError, load_level
+from virtualtools.world import Ball, Container, Level, Poly, save_level
+
+
+def test_every_shared_level_round_trips_exactly(shared_levels, tmp_path):
+    assert len(shared_levels) == 21
+    for f in shared_levels:
+        level = load_level(f)
+        assert level.to_dict() == json.loads(f.read_text()), f.name
+        out = tmp_path / f.name
+        save_level(level, out)
+        assert out.read_text() == f.read_text(), f"{f.name} is not byte-identical after a round trip"
+
+
+def test_quirks_are_kept(tool_games):
+    # Falling_v2 is not shared; Basic keeps int/float forms, FridgeMagnet targets the tool.
+    fridge = load_level(tool_games / "levels" / "Fork" / "FridgeMagnet.json")
+    assert fridge.gcond.obj == "PLACED" and fridge.gcond.targets == ("PLACED",)
+    basic = load_level(tool_games / "levels" / "Original" / "Basic.json")
+    assert isinstance(basic.objects["Goal"], Container) and basic.objects["Goal"].width == 10.0
+
+
+def test_numbers_written_as_strings_are_read_and_written_back():
+    d = {
+        "type": "Ball",
+        "color": "red",
+        "density": "1",
+        "position": ["100", 300],
+        "radius": "15",
+        "name": "x",
+        "velocity": [0, 0],
+    }
+    level = make_level(
+        {"Ball": d, "Goal": {"type": "Goal", "color": "green", "vertices": [[0, 0], [0, 10], [10, 10], [10, 0]]}},
+        {"type": "SpecificInGoal", "goal": "Goal", "obj": "Ball", "duration": "3"},
+    )
+    ball = level.objects["Ball"]
+    assert isinstance(ball, Ball) and ball.radius == 15.0 and ball.position == (100.0, 300.0) and ball.density == 1.0
+    assert level.gcond.duration == 3.0
+    back = level.to_dict()
+    assert back["world"]["objects"]["Ball"] == d
+    assert back["world"]["gcond"]["duration"] == "3"
+    # An edit is written as a number; untouched fields keep their form.
+    ball.radius = 12.5
+    back = level.to_dict()["world"]["objects"]["Ball"]
+    assert back["radius"] == 12.5 and back["density"] == "1" and back["name"] == "x"
+
+
+def test_new_levels_serialise_in_the_original_shape():
+    level = make_level(
+        {
+            "Box": {
+                "type": "Poly",
+                "color": "blue",
+                "density": 1,
+                "vertices": [[100, 100], [100, 120], [120, 120], [120, 100]],
+            }
+        },
+        None,
+    )
+    level.objects["Peg"] = Poly(
+        name="Peg", color="black", density=0, vertices=((0.0, 0.0), (0.0, 5.0), (5.0, 5.0), (5.0, 0.0))
+    )
+    again = Level.from_dict(json.loads(level.to_json()))
+    assert again.objects["Peg"].vertices == ((0.0, 0.0), (0.0, 5.0), (5.0, 5.0), (5.0, 0.0))
+    assert again.to_dict()["world"]["objects"]["Peg"] == {
+        "type": "Poly",
+        "color": "black",
+        "density": 0,
+        "vertices": [[0, 0], [0, 5], [5, 5], [5, 0]],
+    }
+    assert list(again.to_dict()) == ["world", "tools", "toolNames", "sucText"]
+
+
+def test_unknown_top_level_keys_are_kept():
+    level = make_level({}, None)
+    level.extra["meta"] = {"concept": "test"}
+    assert Level.from_dict(level.to_dict()).extra == {"meta": {"concept": "test"}}
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda d: d["world"]["objects"]["Ball"].update(radius="big"), "world.objects.Ball.radius: expected a number"),
+        (lambda d: d["world"]["objects"]["Ball"].pop("position"), "world.objects.Ball.position: missing"),
+        (
+            lambda d: d["world"]["objects"]["Ball"].update(type="Blob"),
+            "world.objects.Ball.type: unknown object type 'Blob'",
+        ),
+        (
+            lambda d: d["world"]["objects"]["Box"].update(vertices=[[0, 0], [10, 0], [10, 10], [0, 10]]),
+            "world.objects.Box.vertices: polygon is not convex and clockwise",
+        ),
+        (lambda d: d["world"]["gcond"].update(obj="Nobody"), "world.gcond.obj: no object named 'Nobody'"),
+        (lambda d: d["world"]["gcond"].update(type="InGoalSomehow"), "world.gcond.type: unknown goal condition"),
+        (lambda d: d["tools"].update(obj1=[[[0, 0], [1], [2, 2]]]), "tools.obj1.0.1: expected a point [x, y]"),
+        (lambda d: d.pop("tools"), "tools: missing"),
+    ],
+)
+def test_malformed_files_name_the_file_and_field(tmp_path, edit, message):
+    base = make_level(
+        {
+            "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [100, 300], "radius": 15},
+            "Box": {"type": "Poly", "color": "blue", "density": 1, "vertices": [[0, 0], [0, 10], [10, 10], [10, 0]]},
+            "Goal": {"type": "Goal", "color": "green", "vertices": [[0, 0], [0, 10], [10, 10], [10, 0]]},
+        },
+        {"type": "SpecificInGoal", "goal": "Goal", "obj": "Ball", "duration": 2},
+    ).to_dict()
+    edit(base)
+    f = tmp_path / "broken.json"
+    f.write_text(json.dumps(base))
+    with pytest.raises(LevelError) as err:
+        load_level(f)
+    assert str(f) in str(err.value) and message in str(err.value)
+
+
+def test_not_json_and_missing_file(tmp_path):
+    f = tmp_path / "bad.json"
+    f.write_text("{not json")
+    with pytest.raises(LevelError, match="not valid JSON"):
+        load_level(f)
+    with pytest.raises(LevelError, match="cannot read"):
+        load_level(tmp_path / "nothing.json")
