@@ -33,7 +33,11 @@ class Legality:
             return "legal"
         if self.reason is IllegalReason.OUTSIDE:
             return "illegal: the position is outside the world"
-        what = {IllegalReason.OVERLAP: "the object", IllegalReason.GOAL: "the goal area of", IllegalReason.BLOCK: "the block"}
+        what = {
+            IllegalReason.OVERLAP: "the object",
+            IllegalReason.GOAL: "the goal area of",
+            IllegalReason.BLOCK: "the block",
+        }
         return f"illegal: the tool touches or overlaps {what[self.reason]} {self.blocker!r}"
 
 
