@@ -24,7 +24,7 @@ const DEFAULTS = {
   stopEarly: true,
   restSpeed: 1,
   restSpin: 0.02,
-  restHold: 1.0,
+  restHold: 0.6,
   recordPath: false,
   skipLegality: false,
 };

@@ -6,13 +6,11 @@
 const fs = require('fs');
 const path = require('path');
 const readline = require('readline');
-const vm = require('vm');
 
 const bundle = process.argv[2] || path.join(__dirname, 'dist', 'vtcore.js');
-const context = { console };
-vm.createContext(context);
-vm.runInContext(fs.readFileSync(bundle, 'utf8'), context, { filename: bundle });
-const VT = context.VTCore;
+// Evaluated in this context, not a vm context: global lookups (Math.*) through a vm context's
+// interceptors made every simulation twice as slow.
+const VT = new Function(`${fs.readFileSync(bundle, 'utf8')}\n;return VTCore;`)();
 
 const levels = new Map();
 
