@@ -11,9 +11,22 @@ from virtualtools.experiment.executors import ProcessPool, resolve_executor
 
 def level():
     return make_level(
-        {"Cup": cup(400, 500, 100), "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15},
-         "Plank": {"type": "Poly", "color": "blue", "density": 1, "vertices": [[250, 250], [250, 260], [380, 260], [380, 250]]},
-         "Post": {"type": "Poly", "color": "black", "density": 0, "vertices": [[300, 0], [300, 250], [310, 250], [310, 0]]}},
+        {
+            "Cup": cup(400, 500, 100),
+            "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15},
+            "Plank": {
+                "type": "Poly",
+                "color": "blue",
+                "density": 1,
+                "vertices": [[250, 250], [250, 260], [380, 260], [380, 250]],
+            },
+            "Post": {
+                "type": "Poly",
+                "color": "black",
+                "density": 0,
+                "vertices": [[300, 0], [300, 250], [310, 250], [310, 0]],
+            },
+        },
         {"type": "SpecificInGoal", "goal": "Cup", "obj": "Ball", "duration": 1},
     )
 
@@ -37,7 +50,10 @@ def test_noisy_runs_differ_from_each_other(serial):
 def test_process_pool_matches_serial(serial):
     pool = ProcessPool(2)
     try:
-        assert signature(simulate_many(level(), ACTIONS * 3, NoiseModel.paper(), seeds=42, executor=pool, chunk_size=7)) == serial
+        assert (
+            signature(simulate_many(level(), ACTIONS * 3, NoiseModel.paper(), seeds=42, executor=pool, chunk_size=7))
+            == serial
+        )
     finally:
         pool.close()
 

@@ -130,3 +130,19 @@ def test_not_json_and_missing_file(tmp_path):
         load_level(f)
     with pytest.raises(LevelError, match="cannot read"):
         load_level(tmp_path / "nothing.json")
+
+
+def test_edits_after_a_simulation_are_seen_by_the_next_one():
+    from virtualtools import simulate
+
+    level = make_level(
+        {"Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15}}, None
+    )
+    first = simulate(level, "obj1", (100, 100), path=False).final_state["Ball"]
+    level.objects["Ball"].position = (200.0, 300.0)
+    moved = simulate(level, "obj1", (100, 100), path=False).final_state["Ball"]
+    assert moved[0] != first[0]
+    level.objects["Ball2"] = type(level.objects["Ball"])(
+        name="Ball2", color="red", density=1, position=(400.0, 300.0), radius=10.0
+    )
+    assert "Ball2" in simulate(level, "obj1", (100, 100), path=False).final_state

@@ -14,15 +14,31 @@ G = 200.0
 
 
 def drop_level(ball_e: float, floor_e: float, friction: float = 0.5):
-    floor = {"type": "Poly", "color": "black", "density": 0, "elasticity": floor_e, "friction": friction,
-             "vertices": [[0, 0], [0, 100], [600, 100], [600, 0]]}
-    ball = {"type": "Ball", "color": "red", "density": 1, "elasticity": ball_e, "friction": friction, "position": [300, 410], "radius": 10}
+    floor = {
+        "type": "Poly",
+        "color": "black",
+        "density": 0,
+        "elasticity": floor_e,
+        "friction": friction,
+        "vertices": [[0, 0], [0, 100], [600, 100], [600, 0]],
+    }
+    ball = {
+        "type": "Ball",
+        "color": "red",
+        "density": 1,
+        "elasticity": ball_e,
+        "friction": friction,
+        "position": [300, 410],
+        "radius": 10,
+    }
     return make_level({"Floor": floor, "Ball": ball}, None)
 
 
 def first_bounce(level, noise, seeds):
     """Apex height and horizontal speed after the first bounce, from the sampled paths."""
-    outs = simulate_many(level, [("obj1", (50, 550))] * len(seeds), noise, seeds, path=True, max_time=3.0, stop_early=False)
+    outs = simulate_many(
+        level, [("obj1", (50, 550))] * len(seeds), noise, seeds, path=True, max_time=3.0, stop_early=False
+    )
     apex, vx = [], []
     for o in outs:
         p = o.path.positions("Ball")
@@ -36,11 +52,21 @@ def first_bounce(level, noise, seeds):
 
 
 def test_noise_off_is_exactly_the_deterministic_engine():
-    level = make_level({"Cup": cup(400, 500, 100), "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15}},
-                       {"type": "SpecificInGoal", "goal": "Cup", "obj": "Ball", "duration": 1})
+    level = make_level(
+        {
+            "Cup": cup(400, 500, 100),
+            "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15},
+        },
+        {"type": "SpecificInGoal", "goal": "Cup", "obj": "Ball", "duration": 1},
+    )
     plain = simulate(level, "obj1", (290, 330), path=False)
     noisy = simulate_many(level, [("obj1", (290, 330))], NoiseModel(), seeds=[5])[0]
-    assert (noisy.success, noisy.time, noisy.min_distance, noisy.final_state) == (plain.success, plain.time, plain.min_distance, plain.final_state)
+    assert (noisy.success, noisy.time, noisy.min_distance, noisy.final_state) == (
+        plain.success,
+        plain.time,
+        plain.min_distance,
+        plain.final_state,
+    )
 
 
 def test_same_seed_same_result_different_seed_different_result():
@@ -88,17 +114,38 @@ def test_direction_noise_rotates_the_contact_normal_as_configured():
 
 
 def test_other_noise_sources_change_outcomes_and_stay_seeded():
-    level = make_level({"Cup": cup(400, 500, 100), "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15},
-                        "Shelf": {"type": "Poly", "color": "black", "density": 0, "vertices": [[250, 250], [250, 270], [350, 270], [350, 250]]}},
-                       {"type": "SpecificInGoal", "goal": "Cup", "obj": "Ball", "duration": 1})
-    full = NoiseModel(position_static=5, position_moving=5, gravity=0.2, object_density=0.1, object_friction=0.1, object_elasticity=0.1)
+    level = make_level(
+        {
+            "Cup": cup(400, 500, 100),
+            "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15},
+            "Shelf": {
+                "type": "Poly",
+                "color": "black",
+                "density": 0,
+                "vertices": [[250, 250], [250, 270], [350, 270], [350, 250]],
+            },
+        },
+        {"type": "SpecificInGoal", "goal": "Cup", "obj": "Ball", "duration": 1},
+    )
+    full = NoiseModel(
+        position_static=5,
+        position_moving=5,
+        gravity=0.2,
+        object_density=0.1,
+        object_friction=0.1,
+        object_elasticity=0.1,
+    )
     runs = simulate_many(level, [("obj1", (200, 400))] * 8, full, seeds=3, stop_early=False)
     again = simulate_many(level, [("obj1", (200, 400))] * 8, full, seeds=3, stop_early=False)
     assert [o.final_state for o in runs] == [o.final_state for o in again]
     assert len({o.final_state["Ball"] for o in runs}) == 8
     # Gravity noise alone: a free fall is scaled by the drawn factor, N(1, 0.2) truncated at 0.
-    free = make_level({"Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 500], "radius": 10}}, None)
-    outs = simulate_many(free, [("obj1", (50, 550))] * 300, NoiseModel(gravity=0.2), seeds=9, path=True, max_time=0.5, stop_early=False)
+    free = make_level(
+        {"Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 500], "radius": 10}}, None
+    )
+    outs = simulate_many(
+        free, [("obj1", (50, 550))] * 300, NoiseModel(gravity=0.2), seeds=9, path=True, max_time=0.5, stop_early=False
+    )
     drop = np.array([500 - o.path.positions("Ball")[3, 1] for o in outs])
     k = drop / (500 - simulate_no_action(free, max_time=0.5, path=True, stop_early=False).path.positions("Ball")[3, 1])
     assert k.mean() == pytest.approx(1.0, abs=0.04) and k.std() == pytest.approx(0.2, rel=0.15)

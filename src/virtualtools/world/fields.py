@@ -107,6 +107,21 @@ def emit_points(ps: tuple[Vec, ...]) -> list[list[int | float]]:
     return [[emit_number(x), emit_number(y)] for x, y in ps]
 
 
+class Edits:
+    """Counts attribute assignments on level records after they are built, so a Level can keep
+    its serialised form between simulations and notice when anything was edited."""
+
+    count = 0
+
+
+class Tracked:
+    """Mixin for level records: every attribute assignment bumps :class:`Edits`."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        Edits.count += 1
+        object.__setattr__(self, name, value)
+
+
 class Field:
     """One JSON key of a record: how to read it, how to write it, and its attribute."""
 

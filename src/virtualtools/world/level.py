@@ -14,7 +14,20 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import LevelError
-from .fields import Ctx, Field, Vec, convex_clockwise, emit_number, emit_points, emit_record, mapping, number, required
+from .fields import (
+    Ctx,
+    Edits,
+    Field,
+    Tracked,
+    Vec,
+    convex_clockwise,
+    emit_number,
+    emit_points,
+    emit_record,
+    mapping,
+    number,
+    required,
+)
 from .objects import Block, Container, Goal, WorldObject, parse_object
 
 GOAL_TYPES = ("SpecificInGoal", "ManyInGoal", "AnyInGoal", "SpecificTouch", "AnyTouch")
@@ -22,7 +35,7 @@ PLACED = "PLACED"  # the name the placed tool has in the world, and a valid goal
 
 
 @dataclass(eq=True)
-class GoalCondition:
+class GoalCondition(Tracked):
     """What counts as success (§6): ``type`` is one of :data:`GOAL_TYPES`; ``duration`` is in
     world seconds."""
 
@@ -83,7 +96,7 @@ class GoalCondition:
 
 
 @dataclass(eq=True)
-class World:
+class World(Tracked):
     """The scene settings of ``world``; ``bts`` is overridden by the runner (0.01), as in the
     original ToolPicker."""
 
@@ -104,7 +117,7 @@ class World:
 
 
 @dataclass(eq=True)
-class Level:
+class Level(Tracked):
     """A level: objects in file order (order matters to the engine), blocks, the goal condition
     and the three tools (each a list of convex clockwise polygons relative to the placement
     point)."""
@@ -226,7 +239,30 @@ class Level:
 
     def content_hash(self) -> str:
         """SHA-256 of the level's canonical JSON: the key the engine caches built levels by."""
-        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
+        return self.engine_payload()[0]
+
+    def engine_payload(self) -> tuple[str, dict[str, Any]]:
+        """(content hash, original-format dict), kept between calls while nothing is edited:
+        serialising a large level costs more than simulating it with the fast paths."""
+        stamp = (
+            Edits.count,
+            tuple(map(id, self.objects.values())),
+            tuple(self.objects),
+            tuple(map(id, self.blocks.values())),
+            tuple(map(id, self.tools.values())),
+            tuple(self.tools),
+            id(self.gcond),
+            id(self.world),
+            json.dumps(self.world.defaults, sort_keys=True, default=str),
+            len(self.extra),
+        )
+        cached = self.__dict__.get("_payload")
+        if cached is not None and cached[0] == stamp:
+            return cached[1], cached[2]
+        d = self.to_dict()
+        key = hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+        object.__setattr__(self, "_payload", (stamp, key, d))
+        return key, d
 
     # ----- checks --------------------------------------------------------------------------
     def validate(self, source: str | None = None) -> None:

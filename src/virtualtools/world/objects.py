@@ -9,6 +9,7 @@ from typing import Any, ClassVar
 from .fields import (
     Ctx,
     Field,
+    Tracked,
     Vec,
     convex_clockwise,
     emit_number,
@@ -62,7 +63,7 @@ _COMMON = [
 
 
 @dataclass(eq=True)
-class WorldObject:
+class WorldObject(Tracked):
     """Fields every object has. ``density`` 0 means static; ``None`` means the world default."""
 
     name: str
@@ -182,7 +183,7 @@ def parse_object(name: str, d: Any, ctx: Ctx) -> WorldObject:
 
 
 @dataclass(eq=True)
-class Block:
+class Block(Tracked):
     """A grey no-placement region: a sensor that only makes placements illegal (§2.2)."""
 
     name: str

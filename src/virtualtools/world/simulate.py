@@ -31,8 +31,7 @@ def _tool(level: Level, tool: str) -> str:
 
 
 def level_key(level: Level) -> tuple[str, dict]:
-    d = level.to_dict()
-    return level.content_hash(), d
+    return level.engine_payload()
 
 
 def core_options(max_time: float, stop_early: bool, record_path: bool) -> dict[str, Any]:

@@ -1,0 +1,85 @@
+"""Simulation speed (issue: noisy simulation, batches and scale).
+
+    .venv/bin/python benchmarks/simulation.py [--placements 200] [--batch 2000]
+
+1. Per placement, one core, side by side in this run: the deterministic engine (rules, bridge,
+   fast paths), the same placement with SSUP's collision noise, a bare chipmunk-js loop and a
+   bare pymunk 7 loop that step the same scene for the full 20 s with no rules.
+2. Throughput of simulate_many on a batch of noisy simulations: serial, the process pool on all
+   cores, and Ray on a local cluster; the outcomes must be identical.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections import defaultdict
+
+from common import bare_chipmunk, bare_pymunk, human_placements, load, median_ms, timed
+from virtualtools import NoiseModel, simulate, simulate_many
+from virtualtools.experiment.executors import ProcessPool, resolve_executor
+
+
+def per_placement(n: int) -> None:
+    placements = human_placements(total=n, seed=1)
+    noise = NoiseModel.paper()
+    levels = {name: load(name) for name in {p[0] for p in placements}}
+    det, noisy, bare, pym = [], [], [], []
+    for i, (name, tool, x, y) in enumerate(placements):
+        lv = levels[name]
+        if i == 0:
+            simulate(lv, tool, (x, y), path=False)
+        det.append(timed(simulate, lv, tool, (x, y), path=False))
+        noisy.append(timed(simulate_many, lv, [(tool, (x, y))], noise, [i]))
+        bare.append(timed(bare_chipmunk, lv, tool, (x, y)))
+        pym.append(timed(bare_pymunk, lv, tool, (x, y)))
+    d, z, b, p = median_ms(det), median_ms(noisy), median_ms(bare), median_ms(pym)
+    print(f"{n} human placements on the 20 paper levels, one core, medians:")
+    print(f"  deterministic engine      {d:7.2f} ms")
+    print(f"  noisy (0.2 / 0.2)         {z:7.2f} ms   = {z / d:.2f} x deterministic")
+    print(f"  bare chipmunk-js, 20 s    {b:7.2f} ms   engine / bare = {d / b:.2f}")
+    print(f"  bare pymunk 7, 20 s       {p:7.2f} ms   engine / bare pymunk = {d / p:.2f}")
+
+
+def throughput(batch: int) -> None:
+    placements = human_placements(total=batch // 10, seed=2)
+    by_level = defaultdict(list)
+    for name, tool, x, y in placements:
+        by_level[name].extend([(tool, (x, y))] * 10)
+    levels = {name: load(name) for name in by_level}
+    noise = NoiseModel.paper()
+
+    def run(executor):
+        t0 = time.perf_counter()
+        outs = [
+            simulate_many(levels[n], acts, noise, seeds=7, executor=executor) for n, acts in sorted(by_level.items())
+        ]
+        return time.perf_counter() - t0, [(o.success, o.time, o.min_distance) for batch in outs for o in batch]
+
+    pool = ProcessPool()
+    run(pool)  # start the workers
+    ray_ex = resolve_executor("ray")
+    run(ray_ex)
+    t_serial, serial = run(None)
+    t_pool, pooled = run(pool)
+    t_ray, rayed = run(ray_ex)
+    pool.close()
+    n = len(serial)
+    print(f"batch of {n} noisy simulations on {os.cpu_count()} cores:")
+    print(f"  serial   {n / t_serial:7.1f} sims/s")
+    print(f"  pool     {n / t_pool:7.1f} sims/s   = {t_serial / t_pool:.2f} x serial   identical: {pooled == serial}")
+    print(f"  ray      {n / t_ray:7.1f} sims/s   = {t_serial / t_ray:.2f} x serial   identical: {rayed == serial}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--placements", type=int, default=200)
+    ap.add_argument("--batch", type=int, default=2000)
+    args = ap.parse_args()
+    per_placement(args.placements)
+    throughput(args.batch)
+
+
+if __name__ == "__main__":
+    main()
