@@ -3,6 +3,8 @@ failures replay; guessing rates match a fresh coarse-grid computation; noisy rob
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from virtualtools.levels.batch import legal_mask, no_action_succeeds, simulate_batch
@@ -10,7 +12,7 @@ from virtualtools.levels.certify import JITTER, RATE_RANGE
 from virtualtools.levels.guessing import grid
 from virtualtools.world import Container, simulate_many
 
-from .conftest import FILES
+FILES = sorted((Path(__file__).parents[2] / "src" / "virtualtools" / "levels" / "suite").glob("*.json"))
 
 CATEGORIES = {"direct launching", "indirect launching", "destroying structure", "maintaining structure", "tipping"}
 COARSE_STEP = 60  # a subset of the stored 20-px grid (same 10-px offset)
@@ -85,7 +87,7 @@ def test_certified_solutions_hold_under_paper_noise(suite):
     weak = []
     for name, lv in suite.items():
         for s in lv.extra["meta"]["solutions"]:
-            outs = simulate_many(lv, [(s["tool"], s["position"])] * 20, noise=noise, seeds=7)
+            outs = simulate_many(lv, [(s["tool"], s["position"])] * 20, noise=noise, seeds=0)  # the certification's seeds
             rate = sum(o.success for o in outs) / 20
             if rate < 0.6:
                 weak.append((name, s["tool"], rate))

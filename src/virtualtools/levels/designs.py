@@ -102,7 +102,7 @@ def _p(base: dict, **kw: float) -> dict:
 
 
 DESIGNS: list[Design] = [
-    Design("Nudge_A", basic, BASIC, T1, DL, "knock the ball off the table edge into the cup below", "Nudge_B"),
+    Design("Nudge_A", basic, BASIC, T1, DL, "knock the ball off the table edge into the cup below"),
     Design(
         "Nudge_B",
         basic,
@@ -119,6 +119,7 @@ DESIGNS: list[Design] = [
         T3,
         DL,
         "a high ledge: drop a tool beside the ball to knock it off",
+        "Ledge_B",
     ),
     Design(
         "TouchPad",
@@ -201,7 +202,7 @@ DESIGNS: list[Design] = [
         MS,
         "a deeper pit under the table top: support it with a tall tool",
     ),
-    Design("Unbox_A", unbox, UNBOX, T2, DS, "tip the right post off the shelf to free the ball", "Unbox_B"),
+    Design("Unbox_A", unbox, UNBOX, T2, DS, "tip the right post off the shelf to free the ball"),
     Design(
         "Unbox_B",
         unbox,
@@ -230,6 +231,7 @@ DESIGNS: list[Design] = [
         T4,
         MS,
         "a fast ball over a narrow gap: fill the gap",
+        "LowBridge_B",
     ),
     Design(
         "Dominoes_A",
