@@ -40,7 +40,7 @@ test-quick: setup
 	$(VPY) -m pytest -q -m "not fidelity and not slow"
 
 bench: setup
-	$(VPY) benchmarks/engine.py
+	cd benchmarks && ../$(VPY) engine.py && ../$(VPY) simulation.py
 
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks
