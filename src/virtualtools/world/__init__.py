@@ -5,6 +5,7 @@ from .level import GoalCondition, Level, load_level, save_level
 from .noise import NoiseModel
 from .objects import Ball, Block, Compound, Container, Goal, Poly, Segment, WorldObject
 from .outcome import IllegalReason, Legality, Outcome, Path
+from .reward import baseline_distance, reward
 from .simulate import check_placement, is_legal, simulate, simulate_no_action
 
 __all__ = [
@@ -23,6 +24,8 @@ __all__ = [
     "Poly",
     "Segment",
     "WorldObject",
+    "baseline_distance",
+    "reward",
     "check_placement",
     "is_legal",
     "load_level",

@@ -59,7 +59,8 @@ def simulate_many(
     jobs: list[dict[str, Any]] = []
     for tool, pos in actions:
         x, y = _position(pos)
-        jobs.append({"tool": _tool(level, tool), "pos": [x, y]})
+        # tool None: the level with no action (the reward's baseline).
+        jobs.append({"tool": None if tool is None else _tool(level, tool), "pos": [x, y]})
     if noise is not None and not noise.is_zero:
         core = noise.to_core()
         for job, s in zip(jobs, job_seeds(seeds, len(jobs))):

@@ -1,0 +1,17 @@
+"""The top-level API is small and explicit; this pins it."""
+
+import virtualtools
+
+
+def test_public_names():
+    assert sorted(virtualtools.__all__) == sorted([
+        "EngineError", "IllegalReason", "Level", "LevelError", "NoiseModel", "Outcome", "PlacementError",
+        "VirtualToolsError", "__version__", "engine_version", "is_legal", "load_level", "simulate", "simulate_many",
+    ])
+    for name in virtualtools.__all__:
+        assert hasattr(virtualtools, name), name
+
+
+def test_engine_version_names_the_engine_and_the_bundle():
+    v = virtualtools.engine_version()
+    assert v.startswith("chipmunk-js 6.1.1; vtcore ") and len(v.split()[-1]) == 16
