@@ -42,34 +42,48 @@ def per_placement(n: int) -> None:
     print(f"  bare pymunk 7, 20 s       {p:7.2f} ms   engine / bare pymunk = {d / p:.2f}")
 
 
-def throughput(batch: int) -> None:
+def throughput(batch: int, level_name: str = "Catapult") -> None:
+    """One simulate_many call of ``batch`` noisy simulations (human placements on one level,
+    several seeds each), then the same spread over every paper level (one call per level)."""
+    noise = NoiseModel.paper()
+    mine = [p for p in human_placements(per_level=10_000, seed=2) if p[0] == level_name]
+    one_level = [(tool, (x, y)) for _, tool, x, y in mine] * (batch // len(mine) + 1)
+    one_level = one_level[:batch]
     placements = human_placements(total=batch // 10, seed=2)
     by_level = defaultdict(list)
     for name, tool, x, y in placements:
         by_level[name].extend([(tool, (x, y))] * 10)
-    levels = {name: load(name) for name in by_level}
-    noise = NoiseModel.paper()
+    levels = {name: load(name) for name in set(by_level) | {level_name}}
 
-    def run(executor):
+    def run(executor, spread):
         t0 = time.perf_counter()
-        outs = [
-            simulate_many(levels[n], acts, noise, seeds=7, executor=executor) for n, acts in sorted(by_level.items())
-        ]
-        return time.perf_counter() - t0, [(o.success, o.time, o.min_distance) for batch in outs for o in batch]
+        if spread:
+            outs = [
+                o
+                for n, acts in sorted(by_level.items())
+                for o in simulate_many(levels[n], acts, noise, 7, executor=executor)
+            ]
+        else:
+            outs = simulate_many(levels[level_name], one_level, noise, seeds=7, executor=executor)
+        return time.perf_counter() - t0, [(o.success, o.time, o.min_distance) for o in outs]
 
     pool = ProcessPool()
-    run(pool)  # start the workers
     ray_ex = resolve_executor("ray")
-    run(ray_ex)
-    t_serial, serial = run(None)
-    t_pool, pooled = run(pool)
-    t_ray, rayed = run(ray_ex)
+    for spread in (False, True):
+        run(pool, spread)  # start the workers and load the levels in them
+        run(ray_ex, spread)
+        t_serial, serial = run(None, spread)
+        t_pool, pooled = run(pool, spread)
+        t_ray, rayed = run(ray_ex, spread)
+        n = len(serial)
+        where = f"over {len(by_level)} levels, one call per level" if spread else f"in one call on {level_name}"
+        print(f"{n} noisy simulations {where}, {os.cpu_count()} cores:")
+        print(f"  serial   {n / t_serial:7.1f} sims/s")
+        print(
+            f"  pool     {n / t_pool:7.1f} sims/s   = {t_serial / t_pool:.2f} x serial   identical: {pooled == serial}"
+        )
+        print(f"  ray      {n / t_ray:7.1f} sims/s   = {t_serial / t_ray:.2f} x serial   identical: {rayed == serial}")
     pool.close()
-    n = len(serial)
-    print(f"batch of {n} noisy simulations on {os.cpu_count()} cores:")
-    print(f"  serial   {n / t_serial:7.1f} sims/s")
-    print(f"  pool     {n / t_pool:7.1f} sims/s   = {t_serial / t_pool:.2f} x serial   identical: {pooled == serial}")
-    print(f"  ray      {n / t_ray:7.1f} sims/s   = {t_serial / t_ray:.2f} x serial   identical: {rayed == serial}")
 
 
 def main() -> None:

@@ -5,8 +5,14 @@ from __future__ import annotations
 import pytest
 
 from handmade import cup, make_level
-from virtualtools import NoiseModel, simulate_many
+from virtualtools import NoiseModel
+from virtualtools import simulate_many as simulate_many_
 from virtualtools.experiment.executors import ProcessPool, resolve_executor
+
+
+def simulate_many(*args, **kw):
+    """The batch API with every body's final pose returned (these tests compare them)."""
+    return simulate_many_(*args, final_state=True, **kw)
 
 
 def level():

@@ -9,8 +9,15 @@ from collections import defaultdict
 import pandas as pd
 import pytest
 
-from virtualtools import load_level, simulate_many
+from virtualtools import load_level
+from virtualtools import simulate_many as simulate_many_
 from virtualtools.world.replay import ORIGINAL_RELEASE_MAP, read_humans, replay_humans
+
+
+def simulate_many(*args, **kw):
+    """The batch API with every body's final pose returned (these tests compare them)."""
+    return simulate_many_(*args, final_state=True, **kw)
+
 
 pytestmark = [pytest.mark.fidelity, pytest.mark.slow]
 

@@ -7,8 +7,15 @@ import numpy as np
 import pytest
 
 from handmade import cup, make_level
-from virtualtools import NoiseModel, PlacementError, simulate, simulate_many
+from virtualtools import NoiseModel, PlacementError, simulate
+from virtualtools import simulate_many as simulate_many_
 from virtualtools.world import simulate_no_action
+
+
+def simulate_many(*args, **kw):
+    """The batch API with every body's final pose returned (these tests compare them)."""
+    return simulate_many_(*args, final_state=True, **kw)
+
 
 G = 200.0
 

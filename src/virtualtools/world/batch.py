@@ -17,6 +17,7 @@ from .outcome import Outcome
 from .simulate import _position, _tool, core_options, level_key
 
 Action = tuple[str, Sequence[float]]
+CHUNKS_PER_WORKER = 2
 
 
 def run_chunk(payload: tuple[str, dict, list[dict], dict]) -> list[dict]:
@@ -46,6 +47,7 @@ def simulate_many(
     max_time: float = 20.0,
     stop_early: bool = True,
     chunk_size: int | None = None,
+    final_state: bool = False,
     progress: Callable[[int], None] | None = None,
 ) -> list[Outcome]:
     """Simulate ``actions`` (tool name, (x, y)) on ``level``; outcomes come back in order.
@@ -69,13 +71,19 @@ def simulate_many(
     if not jobs:
         return []
     key, d = level_key(level)
-    options = core_options(max_time, stop_early, path)
+    options = core_options(max_time, stop_early, path, final_state)
     ex = resolve_executor(executor)
-    size = chunk_size or max(1, min(256, -(-len(jobs) // (4 * getattr(ex, "workers", 1)))))
-    chunks = [(key, d, jobs[i : i + size], options) for i in range(0, len(jobs), size)]
-    out: list[Outcome] = []
-    for results in ex.map(run_chunk, chunks):
-        out.extend(Outcome.from_core(r, with_path=path) for r in results)
+    workers = getattr(ex, "workers", 1)
+    # Simulations differ in length (success, early stop, full 20 s), so jobs are dealt round
+    # robin into a few chunks per worker: balanced work, one request per chunk.
+    n_chunks = 1 if workers == 1 else min(len(jobs), workers * CHUNKS_PER_WORKER)
+    if chunk_size:
+        n_chunks = max(n_chunks, -(-len(jobs) // chunk_size))
+    chunks = [(key, d, jobs[i::n_chunks], options) for i in range(n_chunks)]
+    out: list[Outcome | None] = [None] * len(jobs)
+    for i, results in enumerate(ex.map(run_chunk, chunks)):
+        for j, r in zip(range(i, len(jobs), n_chunks), results):
+            out[j] = Outcome.from_core(r, with_path=path)
         if progress:
             progress(len(results))
-    return out
+    return out  # type: ignore[return-value]

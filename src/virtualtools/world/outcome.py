@@ -101,7 +101,7 @@ class Outcome:
             time=r["time"],
             min_distance=r["min_distance"],
             path=path,
-            final_state={n: (x, y, a) for n, x, y, a in r["final"]},
+            final_state={n: (x, y, a) for n, x, y, a in r["final"]} if "final" in r else None,
             stopped_early=bool(r["stopped_early"]),
             steps=int(r["steps"]),
         )

@@ -34,10 +34,15 @@ def level_key(level: Level) -> tuple[str, dict]:
     return level.engine_payload()
 
 
-def core_options(max_time: float, stop_early: bool, record_path: bool) -> dict[str, Any]:
+def core_options(max_time: float, stop_early: bool, record_path: bool, final_state: bool = True) -> dict[str, Any]:
     if not (max_time > 0 and math.isfinite(max_time)):
         raise PlacementError(f"max_time must be a positive number of seconds, got {max_time!r}")
-    return {"maxTime": float(max_time), "stopEarly": bool(stop_early), "recordPath": bool(record_path)}
+    return {
+        "maxTime": float(max_time),
+        "stopEarly": bool(stop_early),
+        "recordPath": bool(record_path),
+        "finalState": bool(final_state),
+    }
 
 
 def simulate(

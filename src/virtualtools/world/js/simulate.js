@@ -138,8 +138,8 @@ function simulate(level, toolName, pos, options) {
     min_distance: minDistance,
     steps,
     stopped_early: stoppedEarly,
-    final: finalState(dynamic),
   };
+  if (opts.finalState !== false) result.final = finalState(dynamic);
   if (frames) result.path = { names: dynamic.map((r) => r.name), frames };
   if (trace) result.trace = trace;
   return result;
