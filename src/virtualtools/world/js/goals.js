@@ -5,7 +5,7 @@
 
 const sq = (v) => v * v;
 
-const { SOLID, SENSOR } = require('./space');
+const { SOLID, SENSOR, ownerOf } = require('./space');
 
 function insideSensor(goalRec, body) {
   // chipmunk-js pointQuery returns info only when the point is strictly inside.
@@ -28,7 +28,7 @@ function makeGoal(world, gcond, clock) {
     won: () => entry !== null && clock.time - entry >= duration,
     running: () => entry !== null,
   };
-  const objOf = (shape) => shape.vtObject;
+  const objOf = ownerOf;
   const space = world.space;
 
   if (type === 'SpecificInGoal') {

@@ -25,9 +25,15 @@ function recentre(flat, c) {
   return out;
 }
 
+// Shapes are mapped to their objects outside the shape, so chipmunk's hot paths keep seeing
+// one shape layout (an added property would change the objects' hidden class in V8).
+const owners = new WeakMap();
 function tag(shape, rec) {
-  shape.vtObject = rec;
+  owners.set(shape, rec);
   return shape;
+}
+function ownerOf(shape) {
+  return owners.get(shape);
 }
 
 function addStaticObject(space, p, rec) {
@@ -246,4 +252,4 @@ function buildSpace(level, toolPolys, gravity) {
   return { space, records, byName, dynamic: records.filter((r) => r.dynamic) };
 }
 
-module.exports = { buildSpace, SOLID, SENSOR, BLOCKED };
+module.exports = { buildSpace, ownerOf, SOLID, SENSOR, BLOCKED };
