@@ -163,3 +163,20 @@ def test_noise_parameters_are_validated():
         NoiseModel(collision_direction=-1)
     with pytest.raises(PlacementError, match="seeds"):
         simulate_many(drop_level(1, 1), [("obj1", (50, 550))] * 2, NoiseModel.paper(), seeds=[1])
+
+
+def test_position_noise_moves_objects_but_keeps_their_contacts():
+    # A box resting on a table and a ball in free air: moving noise shifts both by N(0, 5^2)
+    # px, but the box must still touch the table (within 0.5 px) and the ball touch nothing.
+    table = {"type": "Poly", "color": "black", "density": 0, "vertices": [[100, 0], [100, 200], [500, 200], [500, 0]]}
+    box = {"type": "Poly", "color": "blue", "density": 1, "vertices": [[280, 200], [280, 240], [320, 240], [320, 200]]}
+    ball = {"type": "Ball", "color": "red", "density": 1, "position": [300, 450], "radius": 10}
+    level = make_level({"Table": table, "Box": box, "Ball": ball}, None)
+    outs = simulate_many(
+        level, [("obj1", (50, 550))] * 200, NoiseModel(position_moving=5), seeds=1, path=True, max_time=0.1
+    )
+    start = np.array([[o.path.states[n][0] for n in ("Box", "Ball")] for o in outs])  # initial poses after noise
+    box_x, box_y = start[:, 0, 0], start[:, 0, 1]
+    assert box_x.std() == pytest.approx(5, rel=0.2)
+    assert np.all(np.abs(box_y - 220) <= 0.5)  # still resting on the table
+    assert start[:, 1, 0].std() == pytest.approx(5, rel=0.2) and start[:, 1, 1].std() == pytest.approx(5, rel=0.2)

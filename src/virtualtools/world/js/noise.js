@@ -81,15 +81,64 @@ function primDistance(a, b) {
   return Math.max(0, d - a.r - b.r);
 }
 
+// How deep two solid primitives overlap (0 when apart): the smallest separating push.
+function polyDepth(a, b) {
+  let depth = Infinity;
+  for (const poly of [a, b]) {
+    const n = poly.length;
+    for (let i = 0; i < n; i += 2) {
+      const j = (i + 2) % n;
+      const nx = poly[j + 1] - poly[i + 1];
+      const ny = poly[i] - poly[j];
+      const len = Math.sqrt(nx * nx + ny * ny);
+      let [alo, ahi, blo, bhi] = [Infinity, -Infinity, Infinity, -Infinity];
+      for (let k = 0; k < a.length; k += 2) {
+        const q = (a[k] * nx + a[k + 1] * ny) / len;
+        alo = Math.min(alo, q);
+        ahi = Math.max(ahi, q);
+      }
+      for (let k = 0; k < b.length; k += 2) {
+        const q = (b[k] * nx + b[k + 1] * ny) / len;
+        blo = Math.min(blo, q);
+        bhi = Math.max(bhi, q);
+      }
+      depth = Math.min(depth, Math.max(0, Math.min(ahi - blo, bhi - alo)));
+    }
+  }
+  return depth;
+}
+
+function penetration(a, b) {
+  if (a.kind === 'poly' && b.kind === 'poly') return polyDepth(a.verts, b.verts);
+  if (a.kind !== 'poly' && b.kind === 'poly') return penetration(b, a);
+  if (a.kind === 'poly' && b.kind === 'circle') return Math.max(0, b.r - G.signedDistanceToPoly(a.verts, b.c[0], b.c[1]));
+  if (a.kind === 'poly') return primDistance(a, b) > 0 ? 0 : b.r; // a capsule: a conservative bound
+  // Circles and capsules: their radii minus the distance between their cores.
+  return Math.max(0, a.r + b.r - primDistance({ ...a, r: 0 }, { ...b, r: 0 }));
+}
+
+// The objects an object touches (within TOUCH px), or null when it sinks into one of them
+// deeper than TOUCH: a jitter that would make the engine pop objects apart is rejected.
+function touchSet(objs, i) {
+  const out = [];
+  for (let j = 0; j < objs.length; j++) {
+    if (j === i) continue;
+    let touches = false;
+    for (const x of solids(objs[i])) {
+      for (const y of solids(objs[j])) {
+        if (primDistance(x, y) > TOUCH) continue;
+        touches = true;
+        if (penetration(x, y) > TOUCH) return null;
+      }
+    }
+    if (touches) out.push(j);
+  }
+  return out.join(',');
+}
+
 function touching(a, b) {
   for (const x of solids(a)) for (const y of solids(b)) if (primDistance(x, y) <= TOUCH) return true;
   return false;
-}
-
-function touchSet(objs, i) {
-  const out = [];
-  for (let j = 0; j < objs.length; j++) if (j !== i && touching(objs[i], objs[j])) out.push(j);
-  return out.join(',');
 }
 
 const isWall = (p) => p.name.charAt(0) === '_';
@@ -125,7 +174,8 @@ function perturbPositions(level, toolPolys, noise, rng) {
       const original = objs[i];
       for (let k = 0; k < RETRIES; k++) {
         objs[i] = shiftObject(original, rng.normal(0, sd), rng.normal(0, sd));
-        if (touchSet(objs, i) === before) break;
+        const after = touchSet(objs, i);
+        if (after !== null && after === before) break;
         objs[i] = original;
       }
     }
