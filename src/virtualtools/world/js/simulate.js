@@ -18,12 +18,11 @@ const DEFAULTS = {
   stepTime: 0.1,
   bts: 0.01,
   // Fast path: stop a run whose result is decided. Success stops every run; a run also stops
-  // (as a failure) when, for restHold world-seconds, no dynamic body has moved faster than
-  // restSpeed px/s or turned faster than restSpin rad/s between samples, and no goal timer
-  // runs. The values are proven on the human replay (docs/engine.md).
+  // (as a failure) when, for restHold world-seconds, no point of any dynamic body has moved
+  // faster than restSpeed px/s between samples (translation plus rotation at the body's rim)
+  // and no goal timer runs. Proven on the whole human replay (docs/engine.md).
   stopEarly: true,
   restSpeed: 1,
-  restSpin: 0.02,
   restHold: 0.6,
   recordPath: false,
   skipLegality: false,
@@ -38,9 +37,10 @@ function worldStep(space, clock, t, bts) {
 
 // The largest displacement (px) and rotation (rad) of any dynamic body since the last sample;
 // `prev` holds the previous sample's poses and is updated in place.
-function motion(dynamic, prev) {
+function motion(dynamic, prev, reach) {
   let move = 0;
   let turn = 0;
+  let point = 0;
   for (let i = 0; i < dynamic.length; i++) {
     const b = dynamic[i].body;
     const q = prev[i];
@@ -48,11 +48,26 @@ function motion(dynamic, prev) {
     const a = Math.abs(b.a - q[2]);
     if (d > move) move = d;
     if (a > turn) turn = a;
+    // No point of the body moved further than this (translation plus rotation at its rim).
+    if (d + a * reach[i] > point) point = d + a * reach[i];
     q[0] = b.p.x;
     q[1] = b.p.y;
     q[2] = b.a;
   }
-  return [move, turn];
+  return [move, turn, point];
+}
+
+// The farthest any point of each body's shapes lies from its centre of mass.
+function reaches(dynamic) {
+  return dynamic.map((rec) => {
+    let r = 0;
+    for (const s of rec.shapes) {
+      if (s.type === 'circle') r = Math.max(r, Math.sqrt(sq(s.c.x) + sq(s.c.y)) + s.r);
+      else if (s.type === 'poly') for (let k = 0; k < s.verts.length; k += 2) r = Math.max(r, Math.sqrt(sq(s.verts[k]) + sq(s.verts[k + 1])));
+      else r = Math.max(r, Math.sqrt(sq(s.a.x) + sq(s.a.y)) + s.r, Math.sqrt(sq(s.b.x) + sq(s.b.y)) + s.r);
+    }
+    return r;
+  });
 }
 
 function sample(dynamic, frames) {
@@ -98,6 +113,7 @@ function simulate(level, toolName, pos, options) {
   if (frames) sample(dynamic, frames);
   let minDistance = targetDistance(goal);
   const prev = dynamic.map((r) => [r.body.p.x, r.body.p.y, r.body.a]);
+  const reach = reaches(dynamic);
   const trace = opts.trace ? [] : null;
   const restSteps = Math.round(opts.restHold / opts.stepTime);
   let rest = 0;
@@ -117,9 +133,9 @@ function simulate(level, toolName, pos, options) {
       break;
     }
     if (opts.stopEarly || trace) {
-      const [move, turn] = motion(dynamic, prev);
-      const still = move < opts.restSpeed * opts.stepTime && turn < opts.restSpin * opts.stepTime;
-      if (trace) trace.push([move / opts.stepTime, turn / opts.stepTime, goal.running() ? 1 : 0]);
+      const [move, turn, point] = motion(dynamic, prev, reach);
+      const still = point < opts.restSpeed * opts.stepTime;
+      if (trace) trace.push([move / opts.stepTime, turn / opts.stepTime, goal.running() ? 1 : 0, point / opts.stepTime]);
       rest = still && !goal.running() ? rest + 1 : 0;
     }
     if (opts.stopEarly) {
