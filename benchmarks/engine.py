@@ -1,5 +1,5 @@
-"""Per level: median ms per simulated placement, with and without the fast paths, against a
-bare chipmunk-js loop stepping the same scene for the same 2,200 steps.
+"""Per level: median ms per simulated placement, with the fast paths and with only the original's
+stop (at success or 20 s), against a bare chipmunk-js loop stepping the same scene for 2,200 steps.
 
     .venv/bin/python benchmarks/engine.py [--per-level 12]
 
@@ -26,7 +26,7 @@ def main() -> None:
     placements = human_placements(per_level=args.per_level, paper_only=False)
     levels = sorted({p[0] for p in placements})
     table = Table(title=f"ms per placement (median of {args.per_level} human placements per level)")
-    for col in ("level", "fast paths", "full 20 s", "bare chipmunk-js", "fast / bare", "full / bare"):
+    for col in ("level", "fast paths", "original stop", "bare chipmunk-js", "fast / bare", "orig. stop / bare"):
         table.add_column(col, justify="right" if col != "level" else "left")
     all_fast, all_full, all_bare, ratios = [], [], [], []
     for name in levels:
