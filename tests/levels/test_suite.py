@@ -8,9 +8,10 @@ from pathlib import Path
 import pytest
 
 from virtualtools.levels.batch import legal_mask, no_action_succeeds, simulate_batch
-from virtualtools.levels.certify import JITTER, RATE_RANGE
+from virtualtools.levels.certify import JITTER, NOISY_SEEDS, RATE_RANGE, TEST_MIN, TEST_SEEDS
+from virtualtools.levels.concept_designs import SUBCONCEPTS
 from virtualtools.levels.guessing import grid
-from virtualtools.world import Container, simulate_many
+from virtualtools.world import Container, NoiseModel, simulate_many
 
 FILES = sorted((Path(__file__).parents[2] / "src" / "virtualtools" / "levels" / "suite").glob("*.json"))
 
@@ -25,6 +26,9 @@ def test_suite_size_concepts_pairs_and_goal_types(suite):
     pairs = {n: m["pair"] for n, m in metas.items() if m.get("pair")}
     assert all(pairs.get(other) == n for n, other in pairs.items()), "pairs must point at each other"
     assert len(pairs) // 2 >= 6
+    covered = {c for m in metas.values() for c in m["subconcepts"]}
+    assert covered == set(SUBCONCEPTS), f"concepts of §2.1 without a level: {set(SUBCONCEPTS) - covered}"
+    assert all(m["subconcepts"] for m in metas.values())
     kinds = {lv.gcond.type for lv in suite.values()}
     assert {"SpecificInGoal", "ManyInGoal", "SpecificTouch"} <= kinds
     assert any(lv.gcond.obj == "PLACED" for lv in suite.values()), "a level whose target is the placed tool"
@@ -78,17 +82,18 @@ def test_guessing_rate_matches_coarse_grid(path, suite):
 
 
 @pytest.mark.slow
-def test_certified_solutions_hold_under_paper_noise(suite):
-    try:
-        from virtualtools.world import NoiseModel
-    except ImportError:
-        pytest.skip("virtualtools.world.NoiseModel has not landed yet")
-    noise = NoiseModel(collision_direction=0.2, collision_elasticity=0.2)
+def test_certified_solutions_hold_under_paper_noise_out_of_sample(suite):
+    """The issue's rule (at least 60% of 20 noisy runs) on seeds the certification never used."""
     weak = []
     for name, lv in suite.items():
-        for s in lv.extra["meta"]["solutions"]:
-            outs = simulate_many(lv, [(s["tool"], s["position"])] * 20, noise=noise, seeds=0)  # the certification's seeds
-            rate = sum(o.success for o in outs) / 20
-            if rate < 0.6:
+        meta = lv.extra["meta"]
+        assert meta["noisy_model"]["seeds"] == [NOISY_SEEDS[0], NOISY_SEEDS[-1]]
+        assert not set(TEST_SEEDS) & set(NOISY_SEEDS)
+        for s in meta["solutions"]:
+            outs = simulate_many(
+                lv, [(s["tool"], s["position"])] * len(TEST_SEEDS), NoiseModel.paper(), list(TEST_SEEDS)
+            )
+            rate = sum(o.success for o in outs) / len(TEST_SEEDS)
+            if rate < TEST_MIN:
                 weak.append((name, s["tool"], rate))
-    assert not weak, f"certified solutions below 60% under noise: {weak}"
+    assert not weak, f"certified solutions below {TEST_MIN:.0%} under noise on seeds {TEST_SEEDS[0]}..: {weak}"

@@ -95,8 +95,19 @@ def sheet(
     files = sorted(folder.glob("*.json"))[:limit]
     if not files:
         raise typer.BadParameter(f"no .json level files in {folder}")
-    contact_sheet([load_level(f) for f in files], out, columns=columns)
+    levels = [load_level(f) for f in files]
+    contact_sheet(levels, out, columns=columns, titles=[_title(lv) for lv in levels])
     typer.echo(str(out))
+
+
+def _title(level) -> str:
+    """The level's name, with its filter rate (generated) or easiest guessing rate (suite)."""
+    meta = level.extra.get("meta") or {}
+    if "filter_rate" in meta:
+        return f"{level.name}: {meta['filter_rate']:.2f}"
+    if meta.get("guessing_rate"):
+        return f"{level.name} ({max(meta['guessing_rate'].values()):.1%})"
+    return level.name or "level"
 
 
 def register(app: typer.Typer) -> None:

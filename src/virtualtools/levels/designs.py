@@ -223,7 +223,15 @@ DESIGNS: list[Design] = [
     Design(
         "Bridge_A", bridge, BRIDGE, T2, MS, "lay a tool across the gap so the rolling ball reaches the goal", "Bridge_B"
     ),
-    Design("Bridge_B", bridge, _p(BRIDGE, gap_w=70), T2, MS, "a wider gap: only a long tool bridges it", "Bridge_A"),
+    Design(
+        "Bridge_B",
+        bridge,
+        _p(BRIDGE, gap_w=60),
+        T2,
+        MS,
+        "a wider gap: drops that fill the narrow one now often fall through",
+        "Bridge_A",
+    ),
     Design(
         "LowBridge",
         bridge,
