@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 
 import numpy as np
@@ -62,3 +63,15 @@ def test_generate_is_deterministic_and_passes_the_filter(name):
     assert (meta["generator"], meta["version"], meta["seed"]) == (name, t.version, 11)
     assert FILTER_RANGE[0] <= meta["filter_rate"] <= FILTER_RANGE[1]
     assert not no_action_succeeds(a)
+
+
+def test_prescreen_rejects_a_hopeless_draw_after_k_placements():
+    assert get("Catapult").prescreen == 25
+    basic = get("Basic")
+    params = dict(table_w=250, table_h=200, ball_r=14, ball_from_edge=60, gap=40, cup_w=80)
+    level = basic.build(params, draw_tools(np.random.default_rng(0)))
+    # Tools dropped right of the cup never touch the ball: no placement solves the level.
+    hopeless = dataclasses.replace(basic, region=lambda p: (450, 300, 580, 580), prescreen=10)
+    with pytest.raises(DegenerateLevel, match="first 10 placements") as err:
+        hopeless.solve_rate(level, params, np.random.default_rng(0))
+    assert err.value.reason == "too-hard"

@@ -11,7 +11,7 @@ from typing import Any
 
 from ..world import Level
 from .build import rect
-from .generators import basic, bridge, catapult, delivery, dominoes, shafts, table, topple, towers, unbox
+from .generators import basic, bridge, delivery, dominoes, shafts, topple, towers, unbox
 from .tools import POOL, transform
 
 
@@ -88,8 +88,6 @@ SHAFTS = dict(
     left_w=140, left_h=330, shaft_w=52, middle_w=170, right_h=300, ball_r=14, ball_in_l=40, ball_in_r=35, tunnel_h=50
 )
 TOWERS = dict(ped_x=180, ped_w=90, ped_h=180, blocks=3, block_h=28, block_w=40, gap=40, cup_w=100)
-CATAPULT = dict(fulcrum_x=240, fulcrum_h=40, lever_l=240, ball_r=13, wall_x=380, wall_h=90, cup_w=120)
-TABLE = dict(ramp_w=160, ramp_h=90, floor_h=160, table_l=140, pit_depth=60, ball_r=12)
 UNBOX = dict(shelf_w=260, shelf_h=220, box_w=70, post_h=70, post_w=16, ball_r=13, gap=30, cup_w=100)
 BRIDGE = dict(ramp_w=170, ramp_h=100, floor_h=160, run=30, gap_w=55, ball_r=12)
 DOMINOES = dict(shelf_w=360, shelf_h=160, count=5, dom_h=60, spacing=32, ball_r=13, cup_w=100)
@@ -167,41 +165,6 @@ DESIGNS: list[Design] = [
         "two shafts at different heights; either ball will do",
     ),
     Design("Tower_A", towers, TOWERS, T2, DL, "knock the ball off the top of a block tower into the cup"),
-    Design(
-        "Catapult_A",
-        catapult,
-        CATAPULT,
-        T4,
-        IL,
-        "drop a weight on the lever's high end to fling the ball over the wall",
-        "Catapult_B",
-    ),
-    Design(
-        "Catapult_B",
-        catapult,
-        _p(CATAPULT, wall_h=130),
-        T4,
-        IL,
-        "a higher wall: only a heavy, high drop flings the ball far enough",
-        "Catapult_A",
-    ),
-    Design(
-        "LongLever",
-        catapult,
-        _p(CATAPULT, lever_l=270, fulcrum_x=250, wall_x=420),
-        T2,
-        IL,
-        "a longer lever: catapult the ball into the cup",
-    ),
-    Design("Table_A", table, TABLE, T1, MS, "prop up the loose table top so the rolling ball crosses it"),
-    Design(
-        "DeepTable",
-        table,
-        _p(TABLE, pit_depth=70, table_l=120),
-        T3,
-        MS,
-        "a deeper pit under the table top: support it with a tall tool",
-    ),
     Design("Unbox_A", unbox, UNBOX, T2, DS, "tip the right post off the shelf to free the ball"),
     Design(
         "Unbox_B",

@@ -6,6 +6,11 @@ rectangle placements are sampled from. ``Template.generate(seed)`` draws paramet
 rejects degenerate draws (:class:`DegenerateLevel`, with a named reason), and keeps an instance
 only if the no-action run fails and 3%–80% of 100 legal placements sampled from the region
 succeed; the budget of draws is bounded.
+
+A template may set ``prescreen`` (k > 0): the first k of the 100 placements are simulated
+first, and a draw none of them solves is rejected as ``too-hard`` without simulating the rest.
+A kept level's recorded rate is still the exact share over all 100; the prescreen only drops
+some borderline draws early, which makes templates with many hard draws (Catapult) cheaper.
 """
 
 from __future__ import annotations
@@ -55,6 +60,7 @@ class Template:
     tool_pool: list[str] | None = None  # pool names; None means the whole pool
     tool_scale: tuple[float, float] = (0.7, 1.3)
     fixed: dict[str, Any] = field(default_factory=dict)
+    prescreen: int = 0  # placements simulated first; none solving them rejects the draw early
 
     def draw(self, rng: np.random.Generator) -> Params:
         return {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in self.ranges.items()}
@@ -68,7 +74,11 @@ class Template:
         legal = [a for a, ok in zip(actions, legal_mask(level, actions), strict=False) if ok][:FILTER_PLACEMENTS]
         if len(legal) < FILTER_PLACEMENTS:
             raise DegenerateLevel("region-mostly-illegal", f"{len(legal)} legal of {CANDIDATES}")
-        return sum(successes(level, legal)) / len(legal)
+        k = self.prescreen
+        won = sum(successes(level, legal[:k])) if k else 0
+        if k and not won:
+            raise DegenerateLevel("too-hard", f"none of the first {k} placements succeed")
+        return (won + sum(successes(level, legal[k:]))) / len(legal)
 
     def generate(self, seed: int) -> Level:
         rng = np.random.default_rng([seed, 0x7007])  # the second word keeps template streams apart from plain seeds
