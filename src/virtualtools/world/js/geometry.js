@@ -185,6 +185,7 @@ module.exports = {
   pointInConvex,
   signedDistanceToPoly,
   polyPolyDistance,
+  projectRange,
   distanceToPrimitive,
   isConvexClockwise,
 };

@@ -91,17 +91,8 @@ function polyDepth(a, b) {
       const nx = poly[j + 1] - poly[i + 1];
       const ny = poly[i] - poly[j];
       const len = Math.sqrt(nx * nx + ny * ny);
-      let [alo, ahi, blo, bhi] = [Infinity, -Infinity, Infinity, -Infinity];
-      for (let k = 0; k < a.length; k += 2) {
-        const q = (a[k] * nx + a[k + 1] * ny) / len;
-        alo = Math.min(alo, q);
-        ahi = Math.max(ahi, q);
-      }
-      for (let k = 0; k < b.length; k += 2) {
-        const q = (b[k] * nx + b[k + 1] * ny) / len;
-        blo = Math.min(blo, q);
-        bhi = Math.max(bhi, q);
-      }
+      const [alo, ahi] = G.projectRange(a, nx / len, ny / len);
+      const [blo, bhi] = G.projectRange(b, nx / len, ny / len);
       depth = Math.min(depth, Math.max(0, Math.min(ahi - blo, bhi - alo)));
     }
   }
