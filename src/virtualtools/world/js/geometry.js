@@ -87,20 +87,32 @@ function projectRange(flat, nx, ny) {
   return [lo, hi];
 }
 
-// True when some edge normal of a or b strictly separates the two convex polygons.
-function separated(a, b) {
+// The smallest overlap of the two convex polygons' projections over every edge normal of
+// either (negative when some axis separates them); `unit` measures it in px.
+function minOverlap(a, b, unit) {
+  let least = Infinity;
   for (const poly of [a, b]) {
     const n = poly.length;
     for (let i = 0; i < n; i += 2) {
       const j = (i + 2) % n;
-      const nx = poly[j + 1] - poly[i + 1];
-      const ny = poly[i] - poly[j];
+      let nx = poly[j + 1] - poly[i + 1];
+      let ny = poly[i] - poly[j];
+      if (unit) {
+        const len = Math.sqrt(nx * nx + ny * ny);
+        nx /= len;
+        ny /= len;
+      }
       const ra = projectRange(a, nx, ny);
       const rb = projectRange(b, nx, ny);
-      if (ra[1] < rb[0] || rb[1] < ra[0]) return true;
+      least = Math.min(least, ra[1] - rb[0], rb[1] - ra[0]);
     }
   }
-  return false;
+  return least;
+}
+
+// True when some edge normal of a or b strictly separates the two convex polygons.
+function separated(a, b) {
+  return minOverlap(a, b, false) < 0;
 }
 
 // Distance between two convex polygons (0 when they touch or overlap).
@@ -185,7 +197,7 @@ module.exports = {
   pointInConvex,
   signedDistanceToPoly,
   polyPolyDistance,
-  projectRange,
+  minOverlap,
   distanceToPrimitive,
   isConvexClockwise,
 };

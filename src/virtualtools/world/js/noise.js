@@ -81,22 +81,9 @@ function primDistance(a, b) {
   return Math.max(0, d - a.r - b.r);
 }
 
-// How deep two solid primitives overlap (0 when apart): the smallest separating push.
+// How deep two convex polygons overlap (0 when apart): the smallest separating push.
 function polyDepth(a, b) {
-  let depth = Infinity;
-  for (const poly of [a, b]) {
-    const n = poly.length;
-    for (let i = 0; i < n; i += 2) {
-      const j = (i + 2) % n;
-      const nx = poly[j + 1] - poly[i + 1];
-      const ny = poly[i] - poly[j];
-      const len = Math.sqrt(nx * nx + ny * ny);
-      const [alo, ahi] = G.projectRange(a, nx / len, ny / len);
-      const [blo, bhi] = G.projectRange(b, nx / len, ny / len);
-      depth = Math.min(depth, Math.max(0, Math.min(ahi - blo, bhi - alo)));
-    }
-  }
-  return depth;
+  return Math.max(0, G.minOverlap(a, b, true));
 }
 
 function penetration(a, b) {
