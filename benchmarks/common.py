@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 
 from virtualtools import load_level
-from virtualtools.world.bridge import engine
-from virtualtools.world.simulate import describe, level_key
+from virtualtools.world.bridge import Engine, bundle_path
+from virtualtools.world.simulate import core_options, describe, level_key
 
 TOOL_GAMES = Path(__file__).resolve().parents[1] / ".." / "shared" / "tool-games"
 PAPER_LEVELS = None  # the 20 levels of the paper: every file but FridgeMagnet
@@ -54,10 +54,33 @@ def timed(fn, *args, **kw) -> float:
     return time.perf_counter() - t0
 
 
+_stock: Engine | None = None
+
+
+def stock_engine() -> Engine:
+    """A worker running the core on unpatched chipmunk-js 6.1.1 (dist/vtcore-stock.js)."""
+    global _stock
+    if _stock is None:
+        _stock = Engine(bundle=bundle_path(stock=True))
+    return _stock
+
+
 def bare_chipmunk(level, tool, pos) -> None:
-    """chipmunk-js stepping the same scene for the full 20 s (2,200 steps), no rules attached."""
+    """Stock chipmunk-js stepping the same scene for the full 20 s (2,200 steps), no rules."""
     key, d = level_key(level)
-    engine().request("bare", level_key=key, level_dict=d, jobs=[{"tool": tool, "pos": list(pos)}])
+    stock_engine().request("bare", level_key=key, level_dict=d, jobs=[{"tool": tool, "pos": list(pos)}])
+
+
+def simulate_on_stock(level, tool, pos) -> None:
+    """The engine's own simulate (rules, fast paths, bridge) on stock chipmunk-js."""
+    key, d = level_key(level)
+    stock_engine().request(
+        "simulate",
+        level_key=key,
+        level_dict=d,
+        jobs=[{"tool": tool, "pos": list(pos)}],
+        options=core_options(20.0, True, False),
+    )
 
 
 def pymunk_scene(level, tool, pos):

@@ -1,10 +1,11 @@
 """Simulation speed (issue: noisy simulation, batches and scale).
 
-    .venv/bin/python benchmarks/simulation.py [--placements 200] [--batch 2000]
+    .venv/bin/python benchmarks/simulation.py [--placements 200] [--rounds 3] [--batch 2000]
 
 1. Per placement, one core, side by side in this run: the deterministic engine (rules, bridge,
-   fast paths), the same placement with SSUP's collision noise, a bare chipmunk-js loop and a
-   bare pymunk 7 loop that step the same scene for the full 20 s with no rules.
+   fast paths, engine speed patches), the same placement with SSUP's collision noise, the engine
+   on stock chipmunk-js (no speed patches), and two references that step the same scene for the
+   full 20 s with no rules: a bare loop of stock chipmunk-js and one of pymunk 7.
 2. Throughput of simulate_many on a batch of noisy simulations: serial, the process pool on all
    cores, and Ray on a local cluster; the outcomes must be identical.
 """
@@ -13,33 +14,48 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import time
 from collections import defaultdict
 
-from common import bare_chipmunk, bare_pymunk, human_placements, load, median_ms, timed
+from common import bare_chipmunk, bare_pymunk, human_placements, load, median_ms, simulate_on_stock, timed
 from virtualtools import NoiseModel, simulate, simulate_many
 from virtualtools.experiment.executors import ProcessPool, resolve_executor
 
 
-def per_placement(n: int) -> None:
+def per_placement(n: int, rounds: int = 3) -> None:
+    """Every placement is run by each workload in turn, once per round; a placement's figure
+    is its median over rounds (the first round, with V8 still compiling for each new level,
+    counts like the others)."""
     placements = human_placements(total=n, seed=1)
     noise = NoiseModel.paper()
     levels = {name: load(name) for name in {p[0] for p in placements}}
-    det, noisy, bare, pym = [], [], [], []
-    for i, (name, tool, x, y) in enumerate(placements):
-        lv = levels[name]
-        if i == 0:
-            simulate(lv, tool, (x, y), path=False)
-        det.append(timed(simulate, lv, tool, (x, y), path=False))
-        noisy.append(timed(simulate_many, lv, [(tool, (x, y))], noise, [i]))
-        bare.append(timed(bare_chipmunk, lv, tool, (x, y)))
-        pym.append(timed(bare_pymunk, lv, tool, (x, y)))
-    d, z, b, p = median_ms(det), median_ms(noisy), median_ms(bare), median_ms(pym)
-    print(f"{n} human placements on the 20 paper levels, one core, medians:")
+    workloads = {
+        "det": lambda lv, t, p, i: simulate(lv, t, p, path=False),
+        "noisy": lambda lv, t, p, i: simulate_many(lv, [(t, p)], noise, [i]),
+        "stock": simulate_on_stock_,
+        "bare": lambda lv, t, p, i: bare_chipmunk(lv, t, p),
+        "pymunk": lambda lv, t, p, i: bare_pymunk(lv, t, p),
+    }
+    times = {k: [[] for _ in placements] for k in workloads}
+    name, tool, x, y = placements[0]
+    for fn in workloads.values():  # start the workers
+        fn(levels[name], tool, (x, y), 0)
+    for _ in range(rounds):
+        for i, (name, tool, x, y) in enumerate(placements):
+            for k, fn in workloads.items():
+                times[k][i].append(timed(fn, levels[name], tool, (x, y), i))
+    d, z, s, b, p = (median_ms([statistics.median(t) for t in times[k]]) for k in workloads)
+    print(f"{n} human placements on the 20 paper levels, one core, medians over placements of {rounds} rounds:")
     print(f"  deterministic engine      {d:7.2f} ms")
     print(f"  noisy (0.2 / 0.2)         {z:7.2f} ms   = {z / d:.2f} x deterministic")
+    print(f"  engine, stock chipmunk-js {s:7.2f} ms   speed patches save {1 - d / s:.0%}")
     print(f"  bare chipmunk-js, 20 s    {b:7.2f} ms   engine / bare = {d / b:.2f}")
     print(f"  bare pymunk 7, 20 s       {p:7.2f} ms   engine / bare pymunk = {d / p:.2f}")
+
+
+def simulate_on_stock_(level, tool, pos, i) -> None:
+    simulate_on_stock(level, tool, pos)
 
 
 def throughput(batch: int, level_name: str = "Catapult") -> None:
@@ -89,9 +105,10 @@ def throughput(batch: int, level_name: str = "Catapult") -> None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--placements", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--batch", type=int, default=2000)
     args = ap.parse_args()
-    per_placement(args.placements)
+    per_placement(args.placements, args.rounds)
     throughput(args.batch)
 
 

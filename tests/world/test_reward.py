@@ -53,3 +53,18 @@ def test_noisy_baseline_is_the_mean_of_seeded_noisy_runs_and_is_cached():
     outs = simulate_many(lv, [(None, (0, 0))] * 4, noise, seeds=3)
     assert b == pytest.approx(sum(o.min_distance for o in outs) / 4)
     assert baseline_distance(lv, noise, runs=4, seed=3) == b
+
+
+def test_a_level_whose_target_is_the_tool_has_no_no_action_target():
+    # Nothing placed: the goal about the PLACED tool cannot be met, and there is no target to
+    # measure, so the baseline is infinite and a failing placement scores 0.
+    lv = make_level(
+        {"Goal": cup(430, 520, 100)},
+        {"type": "SpecificInGoal", "goal": "Goal", "obj": "PLACED", "duration": 1},
+    )
+    base = simulate_no_action(lv)
+    assert base.legal and not base.success and base.min_distance == float("inf")
+    miss = simulate(lv, "obj1", (100, 100), path=False)
+    assert not miss.success and 0 < miss.min_distance < float("inf")
+    assert reward(lv, miss) == 0.0
+    assert simulate(lv, "obj1", (475, 200), path=False).success

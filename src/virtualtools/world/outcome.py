@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -99,7 +101,8 @@ class Outcome:
             legal=True,
             success=bool(r["success"]),
             time=r["time"],
-            min_distance=r["min_distance"],
+            # No target to measure (nothing placed on a level whose target is the tool): inf.
+            min_distance=math.inf if r["min_distance"] is None else r["min_distance"],
             path=path,
             final_state={n: (x, y, a) for n, x, y, a in r["final"]} if "final" in r else None,
             stopped_early=bool(r["stopped_early"]),

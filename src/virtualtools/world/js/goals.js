@@ -12,8 +12,14 @@ function insideSensor(goalRec, body) {
   return !!goalRec.sensor.pointQuery(body.p);
 }
 
+const NEVER = { won: () => false, running: () => false, targets: [], goal: null, type: null };
+
 function makeGoal(world, gcond, clock) {
-  if (!gcond) return { won: () => false, running: () => false, targets: [], goal: null, type: null };
+  if (!gcond) return NEVER;
+  // A goal about the placed tool cannot be met when nothing is placed (the no-action run of a
+  // level whose target is PLACED): that run fails, with no target to measure.
+  const unplaced = (n) => n === 'PLACED' && !world.byName.PLACED;
+  if (unplaced(gcond.obj) && (gcond.type === 'SpecificInGoal' || gcond.type === 'SpecificTouch')) return NEVER;
   const type = gcond.type;
   const duration = Number(gcond.duration || 0);
   const goalName = gcond.goal;
@@ -54,6 +60,7 @@ function makeGoal(world, gcond, clock) {
     const members = new Set();
     const listed = new Set();
     for (const n of gcond.objlist || []) {
+      if (unplaced(n)) continue;
       const rec = world.byName[n];
       if (!rec) throw new Error(`gcond.objlist: no object named ${n}`);
       listed.add(rec);
