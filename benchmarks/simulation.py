@@ -1,6 +1,6 @@
 """Simulation speed (issue: noisy simulation, batches and scale).
 
-    .venv/bin/python benchmarks/simulation.py [--placements 200] [--rounds 3] [--batch 2000]
+    .venv/bin/python benchmarks/simulation.py [--placements 200] [--rounds 5] [--batch 2000]
 
 1. Per placement, one core, side by side in this run: the deterministic engine (rules, bridge,
    fast paths, engine speed patches), the same placement with SSUP's collision noise, the engine
@@ -23,10 +23,10 @@ from virtualtools import NoiseModel, simulate, simulate_many
 from virtualtools.experiment.executors import ProcessPool, resolve_executor
 
 
-def per_placement(n: int, rounds: int = 3) -> None:
-    """Every placement is run by each workload in turn, once per round; a placement's figure
-    is its median over rounds (the first round, with V8 still compiling for each new level,
-    counts like the others)."""
+def per_placement(n: int, rounds: int = 5) -> None:
+    """Every placement is run once per round by each workload; a placement's figure is its
+    median over rounds (the first round, with V8 still compiling for each new level, counts
+    like the others)."""
     placements = human_placements(total=n, seed=1)
     noise = NoiseModel.paper()
     levels = {name: load(name) for name in {p[0] for p in placements}}
@@ -41,10 +41,17 @@ def per_placement(n: int, rounds: int = 3) -> None:
     name, tool, x, y = placements[0]
     for fn in workloads.values():  # start the workers
         fn(levels[name], tool, (x, y), 0)
-    for _ in range(rounds):
-        for i, (name, tool, x, y) in enumerate(placements):
-            for k, fn in workloads.items():
-                times[k][i].append(timed(fn, levels[name], tool, (x, y), i))
+    order = list(workloads)
+    for r in range(rounds):
+        # The workloads take turns on blocks of 10 placements, in an order rotating with the
+        # round: side by side, so load on the machine hits all alike, while each runs as it
+        # would in use, call after call (a worker called right after another ran is slower).
+        turn = order[r % len(order) :] + order[: r % len(order)]
+        for start in range(0, n, 10):
+            for k in turn:
+                for i in range(start, min(start + 10, n)):
+                    name, tool, x, y = placements[i]
+                    times[k][i].append(timed(workloads[k], levels[name], tool, (x, y), i))
     d, z, s, b, p = (median_ms([statistics.median(t) for t in times[k]]) for k in workloads)
     print(f"{n} human placements on the 20 paper levels, one core, medians over placements of {rounds} rounds:")
     print(f"  deterministic engine      {d:7.2f} ms")
@@ -105,7 +112,7 @@ def throughput(batch: int, level_name: str = "Catapult") -> None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--placements", type=int, default=200)
-    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--batch", type=int, default=2000)
     args = ap.parse_args()
     per_placement(args.placements, args.rounds)

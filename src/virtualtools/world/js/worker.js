@@ -5,7 +5,7 @@
 
 const fs = require('fs');
 const path = require('path');
-const readline = require('readline');
+const { StringDecoder } = require('string_decoder');
 
 const bundle = process.argv[2] || path.join(__dirname, 'dist', 'vtcore.js');
 // Evaluated in this context, not a vm context: global lookups (Math.*) through a vm context's
@@ -46,15 +46,47 @@ function level(key) {
   return l;
 }
 
-const rl = readline.createInterface({ input: process.stdin, terminal: false });
-rl.on('line', (line) => {
+function reply(line) {
   let req = {};
-  let reply;
+  let out;
   try {
     req = JSON.parse(line);
-    reply = Object.assign({ id: req.id, ok: true }, handle(req));
+    out = Object.assign({ id: req.id, ok: true }, handle(req));
   } catch (err) {
-    reply = { id: req.id, ok: false, error: String(err && err.message ? err.message : err) };
+    out = { id: req.id, ok: false, error: String(err && err.message ? err.message : err) };
   }
-  process.stdout.write(JSON.stringify(reply) + '\n');
-});
+  writeAll(JSON.stringify(out) + '\n');
+}
+
+function writeAll(text) {
+  const buf = Buffer.from(text, 'utf8');
+  for (let off = 0; off < buf.length; ) off += fs.writeSync(1, buf, off);
+}
+
+// A blocking read loop rather than readline events: a request is served as soon as the read
+// returns, which saves tens of microseconds per request over the event loop (measured).
+const buf = Buffer.alloc(1 << 20);
+const text = new StringDecoder('utf8'); // a read may end inside a multi-byte character
+const idle = new Int32Array(new SharedArrayBuffer(4));
+let pending = '';
+for (;;) {
+  let n;
+  try {
+    n = fs.readSync(0, buf, 0, buf.length, null);
+  } catch (err) {
+    if (err.code === 'EAGAIN') {
+      Atomics.wait(idle, 0, 0, 1); // a non-blocking stdin: wait 1 ms, then read again
+      continue;
+    }
+    if (err.code === 'EOF') break;
+    throw err;
+  }
+  if (n === 0) break;
+  pending += text.write(buf.subarray(0, n));
+  let nl;
+  while ((nl = pending.indexOf('\n')) >= 0) {
+    const line = pending.slice(0, nl);
+    pending = pending.slice(nl + 1);
+    if (line.trim()) reply(line);
+  }
+}
