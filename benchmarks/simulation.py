@@ -1,6 +1,6 @@
 """Simulation speed (issue: noisy simulation, batches and scale).
 
-    .venv/bin/python benchmarks/simulation.py [--placements 200] [--rounds 5] [--batch 2000]
+    .venv/bin/python benchmarks/simulation.py [--placements 200] [--rounds 5] [--batch 2000] [--repeats 3]
 
 1. Per placement, one core, side by side in this run: the deterministic engine (rules, bridge,
    fast paths, engine speed patches), the same placement with SSUP's collision noise, the engine
@@ -65,7 +65,7 @@ def simulate_on_stock_(level, tool, pos, i) -> None:
     simulate_on_stock(level, tool, pos)
 
 
-def throughput(batch: int, level_name: str = "Catapult") -> None:
+def throughput(batch: int, level_name: str = "Catapult", repeats: int = 3) -> None:
     """One simulate_many call of ``batch`` noisy simulations (human placements on one level,
     several seeds each), then the same spread over every paper level (one call per level)."""
     noise = NoiseModel.paper()
@@ -95,17 +95,27 @@ def throughput(batch: int, level_name: str = "Catapult") -> None:
     for spread in (False, True):
         run(pool, spread)  # start the workers and load the levels in them
         run(ray_ex, spread)
-        t_serial, serial = run(None, spread)
-        t_pool, pooled = run(pool, spread)
-        t_ray, rayed = run(ray_ex, spread)
-        n = len(serial)
+        rates = {"serial": [], "pool": [], "ray": []}
+        ratios = {"pool": [], "ray": []}
+        identical = True
+        for _ in range(repeats):  # serial, pool and Ray in turn, so load hits them alike
+            t_serial, serial = run(None, spread)
+            t_pool, pooled = run(pool, spread)
+            t_ray, rayed = run(ray_ex, spread)
+            identical &= pooled == serial and rayed == serial
+            n = len(serial)
+            for k, t in (("serial", t_serial), ("pool", t_pool), ("ray", t_ray)):
+                rates[k].append(n / t)
+            ratios["pool"].append(t_serial / t_pool)
+            ratios["ray"].append(t_serial / t_ray)
+        med = statistics.median
         where = f"over {len(by_level)} levels, one call per level" if spread else f"in one call on {level_name}"
-        print(f"{n} noisy simulations {where}, {os.cpu_count()} cores:")
-        print(f"  serial   {n / t_serial:7.1f} sims/s")
-        print(
-            f"  pool     {n / t_pool:7.1f} sims/s   = {t_serial / t_pool:.2f} x serial   identical: {pooled == serial}"
-        )
-        print(f"  ray      {n / t_ray:7.1f} sims/s   = {t_serial / t_ray:.2f} x serial   identical: {rayed == serial}")
+        print(f"{n} noisy simulations {where}, {os.cpu_count()} cores, medians of {repeats} runs:")
+        print(f"  serial   {med(rates['serial']):7.1f} sims/s")
+        for k in ("pool", "ray"):
+            each = " ".join(f"{r:.2f}" for r in ratios[k])
+            print(f"  {k:<6}   {med(rates[k]):7.1f} sims/s   = {med(ratios[k]):.2f} x serial   (runs: {each})")
+        print(f"  identical outcomes on every executor: {identical}")
     pool.close()
 
 
@@ -114,9 +124,10 @@ def main() -> None:
     ap.add_argument("--placements", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--batch", type=int, default=2000)
+    ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
     per_placement(args.placements, args.rounds)
-    throughput(args.batch)
+    throughput(args.batch, repeats=args.repeats)
 
 
 if __name__ == "__main__":
