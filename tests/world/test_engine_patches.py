@@ -42,7 +42,7 @@ def suite_jobs(path: Path) -> list[dict]:
 
 
 def test_the_bundles_say_which_engine_they_carry(stock):
-    assert "speed patches" in engine().request("hello")["engine"]
+    assert "patches" in engine().request("hello")["engine"]
     assert stock.request("hello")["engine"] == "chipmunk-js 6.1.1"
 
 

@@ -1,12 +1,23 @@
-// Speed patches applied to chipmunk-js 6.1.1's source when the core is bundled. Each one
-// replaces a data structure by a faster one with the *same* observable behaviour: the same
+// Patches applied to chipmunk-js 6.1.1's source when the core is bundled. The speed patches
+// replace a data structure by a faster one with the *same* observable behaviour: the same
 // equalities between keys, the same iteration orders, the same arithmetic in the same order.
+// One determinism patch makes every browser use the min/max that node uses.
 // So a patched engine steps every scene to the same bits as the stock one; tests check this
 // on every distinct human placement against the stock build (dist/vtcore-stock.js) and the
 // original engine's recorded final states. A patch whose text is not found fails the build,
 // so a different chipmunk version can never be patched by accident.
 
 export const PATCHES = [
+  {
+    // chipmunk-js picks Math.min/Math.max in Firefox and its own ternaries elsewhere. They
+    // differ on signed zeros (Math.max(-0, 0) is 0, the ternary's is -0) and NaN, so Firefox
+    // could step a scene differently from node, which produced the reference outcomes. Every
+    // runtime now uses the ternaries, as node always did.
+    why: 'the same min/max in every browser',
+    find: "if (typeof window === 'object' && window.navigator.userAgent.indexOf('Firefox') > -1){",
+    replace: 'if (false) { // virtualtools: the ternaries everywhere, as in node',
+    count: 1,
+  },
   {
     why:
       'hashPair built a string ("3 12") for every arbiter lookup, contact and handler lookup. ' +
@@ -81,27 +92,6 @@ export const PATCHES = [
   { why: 'unread counter numNodes', find: 'numNodes++;', replace: '', count: 1 },
   { why: 'unread counter numLeaves', find: 'numLeaves++;', replace: '', count: 1 },
   { why: 'unread counter numPairs', find: 'numPairs++;', replace: '', count: 1 },
-  // Collision handlers by collision-type pair: looked up for every colliding pair each step;
-  // a Map is faster than an object keyed by large integers. Only looked up, never iterated.
-  { why: 'handlers as a Map', find: 'this.collisionHandlers = {};', replace: 'this.collisionHandlers = new Map();', count: 1 },
-  {
-    why: 'handlers as a Map (add)',
-    find: 'this.collisionHandlers[hashPair(a, b)] = handler;',
-    replace: 'this.collisionHandlers.set(hashPair(a, b), handler);',
-    count: 1,
-  },
-  {
-    why: 'handlers as a Map (remove)',
-    find: 'delete this.collisionHandlers[hashPair(a, b)];',
-    replace: 'this.collisionHandlers.delete(hashPair(a, b));',
-    count: 1,
-  },
-  {
-    why: 'handlers as a Map (lookup)',
-    find: 'return this.collisionHandlers[hashPair(a, b)] || this.defaultHandler;',
-    replace: 'return this.collisionHandlers.get(hashPair(a, b)) || this.defaultHandler;',
-    count: 1,
-  },
   // The dynamic tree's leaves: an object keyed by shape id, walked with for-in twice a step.
   // for-in over integer keys visits them in ascending order, so a list kept sorted by id
   // gives the same order; the object stays for lookups by id.

@@ -10,10 +10,10 @@ const { buildSpace } = require('./space');
 const { toolPolys } = require('./legality');
 
 /* global VT_ENGINE_PATCHES */
-// The build defines VT_ENGINE_PATCHES: how many speed patches (enginepatch.mjs) this bundle's
-// chipmunk-js carries; they change no result.
+// The build defines VT_ENGINE_PATCHES: how many patches (enginepatch.mjs) this bundle's
+// chipmunk-js carries; in node they change no result.
 const PATCHES = typeof VT_ENGINE_PATCHES === 'number' ? VT_ENGINE_PATCHES : 0;
-const ENGINE = PATCHES ? `chipmunk-js 6.1.1 (${PATCHES} speed patches)` : 'chipmunk-js 6.1.1';
+const ENGINE = PATCHES ? `chipmunk-js 6.1.1 with ${PATCHES} patches (enginepatch.mjs)` : 'chipmunk-js 6.1.1';
 
 // Many placements on one prepared level; jobs are {tool, pos, noise?, seed?}.
 function simulateMany(level, jobs, options) {
