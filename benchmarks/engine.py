@@ -1,5 +1,6 @@
 """Per level: median ms per simulated placement, with the fast paths and with only the original's
-stop (at success or 20 s), against a bare chipmunk-js loop stepping the same scene for 2,200 steps.
+stop (at success or 20 s), against a bare loop of stock chipmunk-js (no patches) stepping the same
+scene for 2,200 steps.
 
     .venv/bin/python benchmarks/engine.py [--per-level 12]
 

@@ -52,13 +52,19 @@ def per_placement(n: int, rounds: int = 5) -> None:
                 for i in range(start, min(start + 10, n)):
                     name, tool, x, y = placements[i]
                     times[k][i].append(timed(workloads[k], levels[name], tool, (x, y), i))
-    d, z, s, b, p = (median_ms([statistics.median(t) for t in times[k]]) for k in workloads)
+    per = {k: [statistics.median(t) for t in times[k]] for k in workloads}
+    d, z, s, b, p = (median_ms(per[k]) for k in workloads)
+    # The same ratios placement by placement (each measured next to its reference): less
+    # sensitive to the machine's load drifting during the run.
+    paired = {r: statistics.median(x / y for x, y in zip(per["det"], per[r])) for r in ("bare", "pymunk")}
     print(f"{n} human placements on the 20 paper levels, one core, medians over placements of {rounds} rounds:")
     print(f"  deterministic engine      {d:7.2f} ms")
     print(f"  noisy (0.2 / 0.2)         {z:7.2f} ms   = {z / d:.2f} x deterministic")
     print(f"  engine, stock chipmunk-js {s:7.2f} ms   speed patches save {1 - d / s:.0%}")
-    print(f"  bare chipmunk-js, 20 s    {b:7.2f} ms   engine / bare = {d / b:.2f}")
-    print(f"  bare pymunk 7, 20 s       {p:7.2f} ms   engine / bare pymunk = {d / p:.2f}")
+    print(f"  bare chipmunk-js, 20 s    {b:7.2f} ms   engine / bare = {d / b:.3f}", end="")
+    print(f"   per placement {paired['bare']:.3f}")
+    print(f"  bare pymunk 7, 20 s       {p:7.2f} ms   engine / bare pymunk = {d / p:.3f}", end="")
+    print(f"   per placement {paired['pymunk']:.3f}")
 
 
 def simulate_on_stock_(level, tool, pos, i) -> None:
