@@ -38,13 +38,14 @@ demo: setup
 
 test: setup
 	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff format --check src tests benchmarks
 	$(VPY) -m pytest -q
 
 test-quick: setup
 	$(VPY) -m pytest -q -m "not fidelity and not slow"
 
 bench: setup
-	cd benchmarks && ../$(VPY) engine.py && ../$(VPY) simulation.py
+	cd benchmarks && ../$(VPY) engine.py && ../$(VPY) simulation.py && ../$(VPY) stop_rule.py
 
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks

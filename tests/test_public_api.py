@@ -4,10 +4,24 @@ import virtualtools
 
 
 def test_public_names():
-    assert sorted(virtualtools.__all__) == sorted([
-        "EngineError", "IllegalReason", "Level", "LevelError", "NoiseModel", "Outcome", "PlacementError",
-        "VirtualToolsError", "__version__", "engine_version", "is_legal", "load_level", "simulate", "simulate_many",
-    ])
+    assert sorted(virtualtools.__all__) == sorted(
+        [
+            "EngineError",
+            "IllegalReason",
+            "Level",
+            "LevelError",
+            "NoiseModel",
+            "Outcome",
+            "PlacementError",
+            "VirtualToolsError",
+            "__version__",
+            "engine_version",
+            "is_legal",
+            "load_level",
+            "simulate",
+            "simulate_many",
+        ]
+    )
     for name in virtualtools.__all__:
         assert hasattr(virtualtools, name), name
 

@@ -20,10 +20,15 @@ from virtualtools.world import Level
 
 def _comparison():
     rng = np.random.default_rng(3)
-    people = Dataset("people", "p.csv", {lvl: SampleOutcomes.from_people(rng.integers(1, 12, 20), rng.random(20) < .8)
-                                         for lvl in ("A", "B", "C")})
-    models = [Dataset(n, f"{n}.csv", {lvl: SampleOutcomes.from_runs(rng.integers(1, 12, 40)) for lvl in "ABC"})
-              for n in ("m1", "m2")]
+    people = Dataset(
+        "people",
+        "p.csv",
+        {lvl: SampleOutcomes.from_people(rng.integers(1, 12, 20), rng.random(20) < 0.8) for lvl in ("A", "B", "C")},
+    )
+    models = [
+        Dataset(n, f"{n}.csv", {lvl: SampleOutcomes.from_runs(rng.integers(1, 12, 40)) for lvl in "ABC"})
+        for n in ("m1", "m2")
+    ]
     return people, models, compare(people, models, replicates=50, seed=0)
 
 
@@ -57,9 +62,19 @@ def test_sensitivity_plot_and_values(tmp_path):
 
 
 def _level_json(path, colour="black"):
-    level = {"world": {"objects": {"Floor": {"type": "Poly", "color": colour, "density": 0,
-                                             "vertices": [[0, 0], [0, 10], [600, 10], [600, 0]]}}},
-             "tools": {"obj1": [[[-5, -5], [-5, 5], [5, 5], [5, -5]]]}}
+    level = {
+        "world": {
+            "objects": {
+                "Floor": {
+                    "type": "Poly",
+                    "color": colour,
+                    "density": 0,
+                    "vertices": [[0, 0], [0, 10], [600, 10], [600, 0]],
+                }
+            }
+        },
+        "tools": {"obj1": [[[-5, -5], [-5, 5], [5, 5], [5, -5]]]},
+    }
     path.write_text(json.dumps(level))
 
 
@@ -83,9 +98,18 @@ def test_placement_maps_draw_people_and_model(tmp_path):
     _level_json(tmp_path / "Basic.json")
     level = load_levels(level_files([tmp_path]), ["Basic"])
     assert isinstance(level["Basic"], Level)
-    rows = pd.DataFrame({"level": "Basic", "unit": range(30), "attempt": 1, "tool": "obj1",
-                         "x": np.linspace(100, 500, 30), "y": np.linspace(100, 500, 30) % 200 + 100,
-                         "first": True, "solving": [i % 2 == 0 for i in range(30)]})
+    rows = pd.DataFrame(
+        {
+            "level": "Basic",
+            "unit": range(30),
+            "attempt": 1,
+            "tool": "obj1",
+            "x": np.linspace(100, 500, 30),
+            "y": np.linspace(100, 500, 30) % 200 + 100,
+            "first": True,
+            "solving": [i % 2 == 0 for i in range(30)],
+        }
+    )
     people = Dataset("people", "p.csv", {}, rows)
     model = Dataset("m", "m.csv", {}, rows)
     fig = figures.placement_maps(people, model, level)

@@ -19,15 +19,23 @@ def _write(tmp_path, name, text):
 
 
 def test_people_counting_rules(tmp_path):
-    p = _write(tmp_path, "people.csv", HEADER + "\n".join([
-        "S1,Basic,0,obj1,1,2,1000,False,0,False",
-        "S1,Basic,1,obj1,1,2,2000,False,0,True",
-        "S1,Basic,2,obj2,1,2,3000,True,0,False",  # after the success: still counted (H5)
-        "S1,Basic,2,obj2,1,2,3000,True,0,False",  # duplicate (H2)
-        "S2,Basic,0,obj1,5,6,130000,True,0,True",  # late first placement counts (H3)
-        "S3,Basic,0,obj1,5,6,1000,False,0,False",
-        "S3,Basic,1,obj1,5,6,121000,False,0,True",  # late: not counted
-    ]) + "\n")
+    p = _write(
+        tmp_path,
+        "people.csv",
+        HEADER
+        + "\n".join(
+            [
+                "S1,Basic,0,obj1,1,2,1000,False,0,False",
+                "S1,Basic,1,obj1,1,2,2000,False,0,True",
+                "S1,Basic,2,obj2,1,2,3000,True,0,False",  # after the success: still counted (H5)
+                "S1,Basic,2,obj2,1,2,3000,True,0,False",  # duplicate (H2)
+                "S2,Basic,0,obj1,5,6,130000,True,0,True",  # late first placement counts (H3)
+                "S3,Basic,0,obj1,5,6,1000,False,0,False",
+                "S3,Basic,1,obj1,5,6,121000,False,0,True",  # late: not counted
+            ]
+        )
+        + "\n",
+    )
     data = read_people(p)
     basic = data.outcomes["Basic"]
     assert list(basic.attempts) == [3, 1, 1]
@@ -44,9 +52,21 @@ RUNS = "Trial,Idx,AttemptNum,TotalAttempts,Tool,PosX,PosY\n"
 
 
 def test_runs_first_row_and_malformed_lines(tmp_path):
-    p = _write(tmp_path, "runs.csv", RUNS + "\n".join(
-        ["Basic,0,0,2,obj1,1,1", "Basic,0,1,2,obj2,1,1", "3,,,,,,", "Basic,1,0,1,obj3,4,4",
-         "UnSupport,0,0,11,obj1,1,1"]) + "\n")
+    p = _write(
+        tmp_path,
+        "runs.csv",
+        RUNS
+        + "\n".join(
+            [
+                "Basic,0,0,2,obj1,1,1",
+                "Basic,0,1,2,obj2,1,1",
+                "3,,,,,,",
+                "Basic,1,0,1,obj3,4,4",
+                "UnSupport,0,0,11,obj1,1,1",
+            ]
+        )
+        + "\n",
+    )
     data = read_runs(p)
     assert data.name == "runs"
     assert sorted(data.outcomes["Basic"].attempts) == [1, 2]
@@ -57,8 +77,11 @@ def test_runs_first_row_and_malformed_lines(tmp_path):
 
 
 def test_runs_success_place_column_takes_precedence(tmp_path):
-    p = _write(tmp_path, "runs.csv", "Trial,Idx,AttemptNum,TotalAttempts,SuccessPlace\n"
-               "Basic,0,0,11,False\nBasic,0,1,11,True\nBasic,1,0,11,False\n")
+    p = _write(
+        tmp_path,
+        "runs.csv",
+        "Trial,Idx,AttemptNum,TotalAttempts,SuccessPlace\nBasic,0,0,11,False\nBasic,0,1,11,True\nBasic,1,0,11,False\n",
+    )
     out = read_runs(p).outcomes["Basic"]
     assert sorted(out.solve_at) == [2, float("inf")]
 

@@ -75,11 +75,14 @@ def _data(name, outcomes):
 
 
 def test_compare_by_hand():
-    people = _data("people", {
-        "A": SampleOutcomes.from_people([1, 1], [True, True]),
-        "B": SampleOutcomes.from_people([4, 6], [True, False]),
-        "OnlyPeople": SampleOutcomes.from_people([1], [True]),
-    })
+    people = _data(
+        "people",
+        {
+            "A": SampleOutcomes.from_people([1, 1], [True, True]),
+            "B": SampleOutcomes.from_people([4, 6], [True, False]),
+            "OnlyPeople": SampleOutcomes.from_people([1], [True]),
+        },
+    )
     model = _data("m", {"A": SampleOutcomes.from_runs([1, 1]), "B": SampleOutcomes.from_runs([11, 11])})
     t = compare(people, [model], replicates=0)
     assert t.levels == ["A", "B"]

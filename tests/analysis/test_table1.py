@@ -78,10 +78,27 @@ def test_bootstrap_cis_match_the_paper_up_to_monte_carlo_noise(table):
 
 def test_table_s1_full_model_per_level(table):
     # Table S1 re-aligned alphabetically with Launch_A/B swapped back (PAPER-METRICS §4).
-    s1 = {"Basic": 0.063, "Bridge": 0.045, "Catapult": 0.057, "Chaining": 0.340, "Falling_A": 0.261,
-          "Falling_B": 0.097, "Gap": 0.099, "Launch_A": 0.121, "Launch_B": 0.137, "Prevention_A": 0.250,
-          "Prevention_B": 0.114, "SeeSaw": 0.052, "Shafts_A": 0.029, "Table_A": 0.016, "Table_B": 0.147,
-          "Towers_A": 0.154, "Towers_B": 0.135, "Unbox": 0.033, "Unsupport": 0.030}
+    s1 = {
+        "Basic": 0.063,
+        "Bridge": 0.045,
+        "Catapult": 0.057,
+        "Chaining": 0.340,
+        "Falling_A": 0.261,
+        "Falling_B": 0.097,
+        "Gap": 0.099,
+        "Launch_A": 0.121,
+        "Launch_B": 0.137,
+        "Prevention_A": 0.250,
+        "Prevention_B": 0.114,
+        "SeeSaw": 0.052,
+        "Shafts_A": 0.029,
+        "Table_A": 0.016,
+        "Table_B": 0.147,
+        "Towers_A": 0.154,
+        "Towers_B": 0.135,
+        "Unbox": 0.033,
+        "Unsupport": 0.030,
+    }
     full = table.model("ssup_full")
     for level, printed in s1.items():
         assert round(full.level(level).abcs, 3) == pytest.approx(printed), level

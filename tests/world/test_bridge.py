@@ -18,7 +18,9 @@ def test_a_core_error_is_an_engine_error_naming_the_problem():
 
 def test_a_worker_that_dies_is_replaced_on_the_next_request():
     eng = Engine()
-    level = make_level({"Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15}}, None)
+    level = make_level(
+        {"Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15}}, None
+    )
     key, d = level.engine_payload()
     first = eng.request("simulate", level_key=key, level_dict=d, jobs=[{"tool": "obj1", "pos": [100, 100]}], options={})
     eng._proc.kill()

@@ -19,7 +19,14 @@ SUITE = Path(virtualtools.levels.__file__).parent / "suite"
 FULL_RUN = {"stopEarly": False, "finalState": True}
 NOISES = [
     {"collision_direction": 0.2, "collision_elasticity": 0.2},
-    {"position_moving": 5.0, "position_static": 2.0, "gravity": 0.1, "object_density": 0.1, "object_friction": 0.1, "object_elasticity": 0.1},
+    {
+        "position_moving": 5.0,
+        "position_static": 2.0,
+        "gravity": 0.1,
+        "object_density": 0.1,
+        "object_friction": 0.1,
+        "object_elasticity": 0.1,
+    },
 ]
 
 

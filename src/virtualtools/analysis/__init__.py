@@ -9,7 +9,21 @@ from .outcomes import Conventions, GuessingOutcomes, SampleOutcomes
 from .sensitivity import Sensitivity, sensitivity
 
 __all__ = [
-    "Comparison", "Conventions", "DataError", "Dataset", "GuessingOutcomes", "SampleOutcomes", "Score",
-    "Sensitivity", "abcs", "auccess", "compare", "pearson_r", "read_guessing", "read_people", "read_runs", "rmse",
+    "Comparison",
+    "Conventions",
+    "DataError",
+    "Dataset",
+    "GuessingOutcomes",
+    "SampleOutcomes",
+    "Score",
+    "Sensitivity",
+    "abcs",
+    "auccess",
+    "compare",
+    "pearson_r",
+    "read_guessing",
+    "read_people",
+    "read_runs",
+    "rmse",
     "sensitivity",
 ]

@@ -26,34 +26,61 @@ def _pairs(values: list[str], option: str) -> dict[str, str]:
 
 def report(
     humans: Annotated[Path, typer.Option("--humans", help="People's placements (FullGameSuccessData.csv format).")],
-    model: Annotated[list[str], typer.Option("--model", help="NAME=CSV: a model run file (or guessing_stats.csv); "
-                                             "repeat for several models. The first one is drawn in the placement "
-                                             "maps.")],
+    model: Annotated[
+        list[str],
+        typer.Option(
+            "--model",
+            help="NAME=CSV: a model run file (or guessing_stats.csv); "
+            "repeat for several models. The first one is drawn in the placement "
+            "maps.",
+        ),
+    ],
     out: Annotated[Path, typer.Option("--out", help="Folder for report.md, report.html, metrics.json, figures/.")],
-    levels: Annotated[list[Path] | None, typer.Option("--levels", help="Folder of level JSON files, searched "
-                                                      "recursively; repeatable; for placement maps.")] = None,
-    level_file: Annotated[list[str] | None, typer.Option("--level-file", help="TRIAL=JSON: the file a trial was "
-                                                         "played on (wins over --levels).")] = None,
-    launch_swap: Annotated[bool, typer.Option("--launch-swap/--no-launch-swap", help="Trials Launch_A/B were played "
-                                              "on the published release's Launch_B/A.json.")] = True,
+    levels: Annotated[
+        list[Path] | None,
+        typer.Option(
+            "--levels", help="Folder of level JSON files, searched recursively; repeatable; for placement maps."
+        ),
+    ] = None,
+    level_file: Annotated[
+        list[str] | None,
+        typer.Option("--level-file", help="TRIAL=JSON: the file a trial was played on (wins over --levels)."),
+    ] = None,
+    launch_swap: Annotated[
+        bool,
+        typer.Option(
+            "--launch-swap/--no-launch-swap",
+            help="Trials Launch_A/B were played on the published release's Launch_B/A.json.",
+        ),
+    ] = True,
     replicates: Annotated[int, typer.Option("--replicates", min=0, help="Bootstrap replicates (0: no CIs).")] = 2000,
     seed: Annotated[int, typer.Option("--seed", help="Bootstrap seed.")] = 0,
-    strict_time_limit: Annotated[bool, typer.Option("--strict-time-limit", help="Drop a first placement made after "
-                                                    "120 s too (rule H3).")] = False,
-    guessing_capped: Annotated[bool, typer.Option("--guessing-capped", help="Score guessing like a model "
-                                                  "(rules G2, G3).")] = False,
-    abcs_norm: Annotated[str, typer.Option("--abcs-norm", help=f"ABCS normalisation, one of {list(ABCS_NORMS)}.")]
-    = "paper",
+    strict_time_limit: Annotated[
+        bool, typer.Option("--strict-time-limit", help="Drop a first placement made after 120 s too (rule H3).")
+    ] = False,
+    guessing_capped: Annotated[
+        bool, typer.Option("--guessing-capped", help="Score guessing like a model (rules G2, G3).")
+    ] = False,
+    abcs_norm: Annotated[
+        str, typer.Option("--abcs-norm", help=f"ABCS normalisation, one of {list(ABCS_NORMS)}.")
+    ] = "paper",
 ) -> None:
     """Table 1 (with bootstrap CIs), per-level table and the paper's figures, from run files."""
     if abcs_norm not in ABCS_NORMS:
         raise typer.BadParameter(f"expected one of {list(ABCS_NORMS)}, got {abcs_norm!r}", param_hint="--abcs-norm")
-    conventions = Conventions(strict_time_limit=strict_time_limit, guessing_capped=guessing_capped,
-                              abcs_norm=abcs_norm)
+    conventions = Conventions(strict_time_limit=strict_time_limit, guessing_capped=guessing_capped, abcs_norm=abcs_norm)
     try:
-        result = build_report(humans, _pairs(model, "--model"), out, level_dirs=levels or [], conventions=conventions,
-                              replicates=replicates, seed=seed, launch_swap=launch_swap,
-                              level_overrides=_pairs(level_file or [], "--level-file"))
+        result = build_report(
+            humans,
+            _pairs(model, "--model"),
+            out,
+            level_dirs=levels or [],
+            conventions=conventions,
+            replicates=replicates,
+            seed=seed,
+            launch_swap=launch_swap,
+            level_overrides=_pairs(level_file or [], "--level-file"),
+        )
     except VirtualToolsError as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(1) from None

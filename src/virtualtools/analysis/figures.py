@@ -55,8 +55,9 @@ def _err(score: Score, levels: list[str], metric: str, values: np.ndarray) -> np
     return np.vstack([values - lows, highs - values]).clip(min=0)
 
 
-def _per_level_scatter(comparison: Comparison, models: Sequence[str] | None, metric: str, label: str,
-                       limits: tuple[float, float]) -> Figure:
+def _per_level_scatter(
+    comparison: Comparison, models: Sequence[str] | None, metric: str, label: str, limits: tuple[float, float]
+) -> Figure:
     rows = _models(comparison, models)
     nrows, ncols = _grid(len(rows), 4)
     fig = new_figure(3.0 * ncols, 3.0 * nrows)
@@ -66,9 +67,18 @@ def _per_level_scatter(comparison: Comparison, models: Sequence[str] | None, met
     for k, (ax, score) in enumerate(zip(axes, rows, strict=False)):
         model = np.array([getattr(score.level(lvl), metric) for lvl in levels])
         ax.plot(limits, limits, color="0.6", lw=0.8, ls="--", zorder=0)
-        ax.errorbar(people, model, xerr=_err(comparison.people, levels, metric, people),
-                    yerr=_err(score, levels, metric, model), fmt="o", ms=4, color=MODEL_COLORS[k % 8],
-                    ecolor="0.5", elinewidth=0.7, capsize=0)
+        ax.errorbar(
+            people,
+            model,
+            xerr=_err(comparison.people, levels, metric, people),
+            yerr=_err(score, levels, metric, model),
+            fmt="o",
+            ms=4,
+            color=MODEL_COLORS[k % 8],
+            ecolor="0.5",
+            elinewidth=0.7,
+            capsize=0,
+        )
         for i, (x, y) in enumerate(zip(people, model, strict=True)):
             ax.annotate(str(i + 1), (x, y), xytext=(3, 2), textcoords="offset points", fontsize=6)
         stat = score.r_attempts if metric == "attempts" else score.r_accuracy
@@ -79,7 +89,7 @@ def _per_level_scatter(comparison: Comparison, models: Sequence[str] | None, met
         ax.set_xlabel(f"People: {label}", fontsize=8)
         ax.set_ylabel(f"Model: {label}", fontsize=8)
         ax.tick_params(labelsize=7)
-    for ax in axes[len(rows):]:
+    for ax in axes[len(rows) :]:
         ax.set_visible(False)
     key = ", ".join(f"{i + 1} {lvl}" for i, lvl in enumerate(levels))
     fig.suptitle(f"{label.capitalize()} per level (bars: 95% CI)", fontsize=10)
@@ -107,18 +117,23 @@ def cumulative_curves(comparison: Comparison, models: Sequence[str] | None = Non
     axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)).ravel()
     xs = np.arange(0, CURVE_MAX_X + 1)
     for ax, lvl in zip(axes, levels, strict=False):
-        ax.step(xs, np.r_[0.0, comparison.people.level(lvl).curve], where="post", color="black", lw=1.6,
-                label="people")
+        ax.step(xs, np.r_[0.0, comparison.people.level(lvl).curve], where="post", color="black", lw=1.6, label="people")
         for k, score in enumerate(rows):
             row = score.level(lvl)
-            ax.step(xs, np.r_[0.0, row.curve], where="post", color=MODEL_COLORS[k % 8], lw=1.1,
-                    label=f"{score.name}" if len(rows) > 1 else f"{score.name} (ABCS {row.abcs:.3f})")
+            ax.step(
+                xs,
+                np.r_[0.0, row.curve],
+                where="post",
+                color=MODEL_COLORS[k % 8],
+                lw=1.1,
+                label=f"{score.name}" if len(rows) > 1 else f"{score.name} (ABCS {row.abcs:.3f})",
+            )
         ax.set_title(lvl if len(rows) > 1 else f"{lvl}  ABCS {score.level(lvl).abcs:.3f}", fontsize=8)
         ax.set_xlim(0, CURVE_MAX_X)
         ax.set_ylim(0, 1.02)
         ax.axvline(10, color="0.85", lw=0.6, zorder=0)  # the models' 10-placement limit
         ax.tick_params(labelsize=7)
-    for ax in axes[len(levels):]:
+    for ax in axes[len(levels) :]:
         ax.set_visible(False)
     handles, labels = axes[0].get_legend_handles_labels()
     if len(rows) == 1:
@@ -147,8 +162,11 @@ def sensitivity_plot(result: Sensitivity | Sequence[Sensitivity]) -> Figure:
         ax.fill_between(xs, lo, hi, color="0.8", lw=0)
         ax.plot(xs, ys, "o-", color="black", ms=4, lw=1.2)
         if res.default is not None:
-            x0 = float(res.default) if numeric else (res.values.index(res.default) if res.default in res.values
-                                                     else None)
+            x0 = (
+                float(res.default)
+                if numeric
+                else (res.values.index(res.default) if res.default in res.values else None)
+            )
             if x0 is not None:
                 ax.axvline(x0, color="0.3", ls="--", lw=1)
         if not numeric:
@@ -157,12 +175,20 @@ def sensitivity_plot(result: Sensitivity | Sequence[Sensitivity]) -> Figure:
         ax.set_ylabel("total ABCS", fontsize=9)
         ax.set_ylim(bottom=0)
         ax.tick_params(labelsize=7)
-    for ax in axes[len(results):]:
+    for ax in axes[len(results) :]:
         ax.set_visible(False)
     return fig
 
 
 __all__ = [
-    "MODEL_COLORS", "TOOL_COLORS", "accuracy_scatter", "attempts_scatter", "cumulative_curves", "level_files",
-    "new_figure", "placement_maps", "save", "sensitivity_plot",
+    "MODEL_COLORS",
+    "TOOL_COLORS",
+    "accuracy_scatter",
+    "attempts_scatter",
+    "cumulative_curves",
+    "level_files",
+    "new_figure",
+    "placement_maps",
+    "save",
+    "sensitivity_plot",
 ]

@@ -74,8 +74,10 @@ def read_people(path: str | Path, conventions: Conventions = PAPER_CONVENTIONS, 
     late_first = first & ~in_time
     if late_first.any():
         verb = "dropped (strict time limit)" if conventions.strict_time_limit else "kept (first placements count)"
-        notes.append(f"note: {path}: {int(late_first.sum())} first placement(s) after "
-                     f"{conventions.time_limit_ms / 1000:g} s {verb}")
+        notes.append(
+            f"note: {path}: {int(late_first.sum())} first placement(s) after "
+            f"{conventions.time_limit_ms / 1000:g} s {verb}"
+        )
     units = df[["ID", "Trial"]].drop_duplicates()
     kept = df[counted].copy()
     kept["attempt"] = kept.groupby(["ID", "Trial"]).cumcount() + 1
@@ -83,13 +85,23 @@ def read_people(path: str | Path, conventions: Conventions = PAPER_CONVENTIONS, 
     per = units.merge(per.reset_index(), on=["ID", "Trial"], how="left")
     per["attempts"] = per["attempts"].fillna(0)  # every placement after the limit: 0 counted, unsolved
     per["solved"] = per["solved"].fillna(False).astype(bool)
-    outcomes = {lvl: SampleOutcomes.from_people(g["attempts"].to_numpy(), g["solved"].to_numpy())
-                for lvl, g in per.groupby("Trial")}
+    outcomes = {
+        lvl: SampleOutcomes.from_people(g["attempts"].to_numpy(), g["solved"].to_numpy())
+        for lvl, g in per.groupby("Trial")
+    }
     solving = kept["SuccessPlace"] & ~kept.duplicated(["ID", "Trial", "SuccessPlace"], keep="first")
-    placements = pd.DataFrame({
-        "level": kept["Trial"], "unit": kept["ID"], "attempt": kept["attempt"], "tool": kept["Tool"],
-        "x": kept["PosX"], "y": kept["PosY"], "first": kept["attempt"] == 1, "solving": solving,
-    }).reset_index(drop=True)
+    placements = pd.DataFrame(
+        {
+            "level": kept["Trial"],
+            "unit": kept["ID"],
+            "attempt": kept["attempt"],
+            "tool": kept["Tool"],
+            "x": kept["PosX"],
+            "y": kept["PosY"],
+            "first": kept["attempt"] == 1,
+            "solving": solving,
+        }
+    ).reset_index(drop=True)
     if not outcomes:
         raise DataError("no placements", path=path)
     return Dataset(name, str(path), outcomes, placements, notes)
@@ -107,8 +119,11 @@ def read_runs(path: str | Path, name: str | None = None, *, cap: int = MODEL_CAP
     if _looks_like_guessing(df):
         return read_guessing(path, name)
     _require(df, RUN_COLUMNS, path, "a model run file")
-    num = {c: pd.to_numeric(df[c], errors="coerce") for c in ("Idx", "TotalAttempts", "AttemptNum", "PosX", "PosY")
-           if c in df.columns}
+    num = {
+        c: pd.to_numeric(df[c], errors="coerce")
+        for c in ("Idx", "TotalAttempts", "AttemptNum", "PosX", "PosY")
+        if c in df.columns
+    }
     bad = df["Trial"].isna() | num["Idx"].isna() | num["TotalAttempts"].isna()
     if bad.any():  # M4: truncated lines of the published files
         notes.append(f"note: {path}: {int(bad.sum())} malformed row(s) dropped")
@@ -125,8 +140,10 @@ def read_runs(path: str | Path, name: str | None = None, *, cap: int = MODEL_CAP
     expected = np.minimum(runs["total"], cap + 1)
     spliced = runs["rows"] != expected
     if spliced.any():
-        notes.append(f"note: {path}: {int(spliced.sum())} run(s) whose rows disagree with their TotalAttempts "
-                     "(kept, scored by their first row)")
+        notes.append(
+            f"note: {path}: {int(spliced.sum())} run(s) whose rows disagree with their TotalAttempts "
+            "(kept, scored by their first row)"
+        )
     outcomes = {lvl: SampleOutcomes.from_runs(g["total"].to_numpy(), cap) for lvl, g in runs.groupby(level=0)}
     return Dataset(name, str(path), outcomes, _run_placements(df, runs, cap), notes)
 
@@ -136,11 +153,18 @@ def _run_placements(df: pd.DataFrame, runs: pd.DataFrame, cap: int) -> pd.DataFr
         return None
     attempt = df.groupby(["Trial", "Idx"]).cumcount() + 1
     total = df.set_index(["Trial", "Idx"]).index.map(runs["total"]).to_numpy()
-    return pd.DataFrame({
-        "level": df["Trial"].to_numpy(), "unit": df["Idx"].to_numpy(), "attempt": attempt.to_numpy(),
-        "tool": df["Tool"].to_numpy(), "x": df["PosX"].to_numpy(), "y": df["PosY"].to_numpy(),
-        "first": (attempt == 1).to_numpy(), "solving": ((attempt == total) & (total <= cap)).to_numpy(),
-    })
+    return pd.DataFrame(
+        {
+            "level": df["Trial"].to_numpy(),
+            "unit": df["Idx"].to_numpy(),
+            "attempt": attempt.to_numpy(),
+            "tool": df["Tool"].to_numpy(),
+            "x": df["PosX"].to_numpy(),
+            "y": df["PosY"].to_numpy(),
+            "first": (attempt == 1).to_numpy(),
+            "solving": ((attempt == total) & (total <= cap)).to_numpy(),
+        }
+    )
 
 
 def read_guessing(path: str | Path, name: str = "guessing", *, capped: bool = False) -> Dataset:
@@ -167,8 +191,9 @@ def read_guessing(path: str | Path, name: str = "guessing", *, capped: bool = Fa
 
 def with_guessing_capped(data: Dataset, capped: bool) -> Dataset:
     """The same guessing baseline scored with or without the model cap (G2, G3)."""
-    outcomes = {k: GuessingOutcomes(v.p, capped) if isinstance(v, GuessingOutcomes) else v
-                for k, v in data.outcomes.items()}
+    outcomes = {
+        k: GuessingOutcomes(v.p, capped) if isinstance(v, GuessingOutcomes) else v for k, v in data.outcomes.items()
+    }
     return Dataset(data.name, data.source, outcomes, data.placements, list(data.notes))
 
 
@@ -185,8 +210,11 @@ def align_levels(people: Dataset, model: Dataset) -> Dataset:
         else:
             renamed[target] = out
     if not renamed:
-        raise DataError(f"none of its levels {sorted(map(str, model.outcomes))[:8]} were played by people "
-                        f"(people's file {people.source} has {people.levels[:8]}...)", path=model.source)
+        raise DataError(
+            f"none of its levels {sorted(map(str, model.outcomes))[:8]} were played by people "
+            f"(people's file {people.source} has {people.levels[:8]}...)",
+            path=model.source,
+        )
     notes = list(model.notes)
     if unknown:
         notes.append(f"note: {model.source}: level(s) not in the people's file, not scored: {sorted(unknown)}")
@@ -229,8 +257,9 @@ def _numbers(df: pd.DataFrame, column: str, path) -> pd.Series:
     values = pd.to_numeric(df[column], errors="coerce")
     if values.isna().any():
         row = int(np.flatnonzero(values.isna().to_numpy())[0]) + 2  # +1 header, +1 one-based
-        raise DataError(f"column {column!r}: expected a number on line {row}, got {df[column].iloc[row - 2]!r}",
-                        path=path)
+        raise DataError(
+            f"column {column!r}: expected a number on line {row}, got {df[column].iloc[row - 2]!r}", path=path
+        )
     return values
 
 
@@ -240,8 +269,9 @@ def _booleans(df: pd.DataFrame, column: str, path) -> pd.Series:
     values = text.map(mapping)
     if values.isna().any():
         row = int(np.flatnonzero(values.isna().to_numpy())[0])
-        raise DataError(f"column {column!r}: expected True/False on line {row + 2}, got {df[column].iloc[row]!r}",
-                        path=path)
+        raise DataError(
+            f"column {column!r}: expected True/False on line {row + 2}, got {df[column].iloc[row]!r}", path=path
+        )
     return values.astype(bool)
 
 

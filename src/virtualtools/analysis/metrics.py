@@ -145,8 +145,10 @@ def compare(
                 raise DataError(f"has no data for level(s) {lost}", path=source)
         common = set(levels)
     if not common:
-        raise DataError("the model files share no level with each other and the people's file: "
-                        + "; ".join(f"{m.source}: {m.levels[:6]}" for m in aligned))
+        raise DataError(
+            "the model files share no level with each other and the people's file: "
+            + "; ".join(f"{m.source}: {m.levels[:6]}" for m in aligned)
+        )
     chosen = sorted(common)
     dropped = sorted(set(people.outcomes) - common)
     if dropped:
@@ -165,26 +167,48 @@ def _score(data: Dataset, levels: list[str], people: Dataset | None, conv: Conve
         out = data.outcomes[lvl]
         curve = out.curve(CURVE_MAX_X)
         diff = math.nan if people is None else abcs(people.outcomes[lvl].curve(CURVE_MAX_X), curve, conv.abcs_divisor)
-        rows.append(LevelScore(lvl, out.n if isinstance(out, SampleOutcomes) else None, out.mean_attempts(),
-                               out.accuracy(), diff, auccess(out.curve(AUCCESS_MAX_ATTEMPTS)), curve.tolist()))
+        rows.append(
+            LevelScore(
+                lvl,
+                out.n if isinstance(out, SampleOutcomes) else None,
+                out.mean_attempts(),
+                out.accuracy(),
+                diff,
+                auccess(out.curve(AUCCESS_MAX_ATTEMPTS)),
+                curve.tolist(),
+            )
+        )
     att = np.array([r.attempts for r in rows])
     acc = np.array([r.accuracy for r in rows])
     if people is None:
-        cmp = dict(attempt_rmse=math.nan, accuracy_rmse=math.nan, total_abcs=math.nan, r_attempts=math.nan,
-                   r_accuracy=math.nan)
+        cmp = dict(
+            attempt_rmse=math.nan, accuracy_rmse=math.nan, total_abcs=math.nan, r_attempts=math.nan, r_accuracy=math.nan
+        )
     else:
         h_att = np.array([people.outcomes[lvl].mean_attempts() for lvl in levels])
         h_acc = np.array([people.outcomes[lvl].accuracy() for lvl in levels])
-        cmp = dict(attempt_rmse=rmse(att, h_att), accuracy_rmse=rmse(acc, h_acc),
-                   total_abcs=float(sum(r.abcs for r in rows)), r_attempts=pearson_r(att, h_att),
-                   r_accuracy=pearson_r(acc, h_acc))
-    return Score(data.name, data.source, float(att.mean()), float(acc.mean()), levels=rows,
-                 auccess=float(np.mean([r.auccess for r in rows])), **cmp)
+        cmp = dict(
+            attempt_rmse=rmse(att, h_att),
+            accuracy_rmse=rmse(acc, h_acc),
+            total_abcs=float(sum(r.abcs for r in rows)),
+            r_attempts=pearson_r(att, h_att),
+            r_accuracy=pearson_r(acc, h_acc),
+        )
+    return Score(
+        data.name,
+        data.source,
+        float(att.mean()),
+        float(acc.mean()),
+        levels=rows,
+        auccess=float(np.mean([r.auccess for r in rows])),
+        **cmp,
+    )
 
 
 # ----- bootstrap -------------------------------------------------------------------------------
-def _bootstrap(comparison: Comparison, people: Dataset, models: list[Dataset], replicates: int,
-               seed: int | None) -> None:
+def _bootstrap(
+    comparison: Comparison, people: Dataset, models: list[Dataset], replicates: int, seed: int | None
+) -> None:
     """Percentile 95% CIs: each replicate resamples participants within each level and each
     model's runs within each level (guessing is closed form and is not resampled)."""
     rng = np.random.default_rng(seed)

@@ -137,8 +137,11 @@ class GuessingOutcomes:
 
     def resampled(self, rng: np.random.Generator, replicates: int, max_x: int = CURVE_MAX_X):
         """Closed form: nothing to resample, every replicate is the point value."""
-        return (np.full(replicates, self.mean_attempts()), np.full(replicates, self.accuracy()),
-                np.tile(self.curve(max_x), (replicates, 1)))
+        return (
+            np.full(replicates, self.mean_attempts()),
+            np.full(replicates, self.accuracy()),
+            np.tile(self.curve(max_x), (replicates, 1)),
+        )
 
 
 LevelOutcomes = SampleOutcomes | GuessingOutcomes

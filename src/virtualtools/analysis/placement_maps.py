@@ -115,8 +115,15 @@ def _select(placements, level: str, kind: str):
 
 def _points(ax, rows, level: Level) -> None:
     for tool, g in rows.groupby("tool"):
-        ax.scatter(g["x"], g["y"], s=12, color=tool_color(str(tool), level.tool_order), edgecolors="black",
-                   linewidths=0.4, zorder=8)
+        ax.scatter(
+            g["x"],
+            g["y"],
+            s=12,
+            color=tool_color(str(tool), level.tool_order),
+            edgecolors="black",
+            linewidths=0.4,
+            zorder=8,
+        )
 
 
 def _density(ax, rows, level: Level, grid: int = 80) -> None:
@@ -133,8 +140,9 @@ def _density(ax, rows, level: Level, grid: int = 80) -> None:
         try:
             dens = gaussian_kde(pts, bw_method=0.25)(np.vstack([gx.ravel(), gy.ravel()])).reshape(grid, grid)
         except (np.linalg.LinAlgError, ValueError):  # too few or collinear points: show them instead
-            ax.scatter(pts[0], pts[1], s=6, marker="s", color=tool_color(str(tool), level.tool_order), alpha=0.5,
-                       zorder=6)
+            ax.scatter(
+                pts[0], pts[1], s=6, marker="s", color=tool_color(str(tool), level.tool_order), alpha=0.5, zorder=6
+            )
             continue
         layers.append((str(tool), dens * share))
     if not layers:

@@ -61,36 +61,47 @@ def build_report(
     datasets = [read_runs(path, name) for name, path in models.items()]
     comparison = compare(people, datasets, conventions=conventions, replicates=replicates, seed=seed)
     report = Report(comparison, out)
-    report.figures = _write_figures(comparison, people, datasets, out / "figures", level_dirs, launch_swap,
-                                    level_overrides)
+    report.figures = _write_figures(
+        comparison, people, datasets, out / "figures", level_dirs, launch_swap, level_overrides
+    )
     report.metrics.write_text(json.dumps(_no_nan(metrics_dict(comparison)), indent=1, default=str, allow_nan=False))
     report.markdown.write_text(_markdown(comparison, report.figures, out))
     report.html.write_text(_html(comparison, report.figures, out))
     return report
 
 
-def _write_figures(comparison: Comparison, people: Dataset, datasets: list[Dataset], where: Path,
-                   level_dirs, launch_swap: bool, overrides) -> dict[str, Path]:
+def _write_figures(
+    comparison: Comparison,
+    people: Dataset,
+    datasets: list[Dataset],
+    where: Path,
+    level_dirs,
+    launch_swap: bool,
+    overrides,
+) -> dict[str, Path]:
     out = {
         "Fig. 5: attempts per level": figures.save(figures.attempts_scatter(comparison), where / "attempts.png"),
         "Fig. 6: accuracy per level": figures.save(figures.accuracy_scatter(comparison), where / "accuracy.png"),
     }
     first = comparison.models[0].name
     out[f"Fig. 8: cumulative solutions, people vs {first}"] = figures.save(
-        figures.cumulative_curves(comparison, [first]), where / "curves_first_model.png")
+        figures.cumulative_curves(comparison, [first]), where / "curves_first_model.png"
+    )
     if len(comparison.models) > 1:
         out["Fig. 8: cumulative solutions, people vs all models"] = figures.save(
-            figures.cumulative_curves(comparison), where / "curves_all_models.png")
+            figures.cumulative_curves(comparison), where / "curves_all_models.png"
+        )
     mapped = next((d for d in datasets if d.placements is not None), None)
     if level_dirs and mapped is not None:
         files = level_files(level_dirs, aliases=PUBLISHED_LAUNCH_SWAP if launch_swap else {}, overrides=overrides)
         levels = load_levels(files, comparison.levels)
         model = align_levels(people, mapped)
         for k in range(0, len(comparison.levels), MAP_COLUMNS):
-            chunk = comparison.levels[k:k + MAP_COLUMNS]
+            chunk = comparison.levels[k : k + MAP_COLUMNS]
             fig = figures.placement_maps(people, model, levels, names=chunk)
             out[f"Fig. S3: placements, people vs {model.name} ({chunk[0]} to {chunk[-1]})"] = figures.save(
-                fig, where / f"placements_{k // MAP_COLUMNS + 1}.png", dpi=90)
+                fig, where / f"placements_{k // MAP_COLUMNS + 1}.png", dpi=90
+            )
     return out
 
 
@@ -117,9 +128,16 @@ def _no_nan(value):
 
 
 # ----- tables ----------------------------------------------------------------------------------
-TABLE1_COLUMNS = [("avg_attempts", "Avg attempts", 2), ("attempt_rmse", "Attempt RMSE", 2), ("accuracy", "Accuracy", 2),
-                  ("accuracy_rmse", "Accuracy RMSE", 3), ("total_abcs", "Total ABCS", 2),
-                  ("r_attempts", "r (attempts)", 2), ("r_accuracy", "r (accuracy)", 2), ("auccess", "AUCCESS", 3)]
+TABLE1_COLUMNS = [
+    ("avg_attempts", "Avg attempts", 2),
+    ("attempt_rmse", "Attempt RMSE", 2),
+    ("accuracy", "Accuracy", 2),
+    ("accuracy_rmse", "Accuracy RMSE", 3),
+    ("total_abcs", "Total ABCS", 2),
+    ("r_attempts", "r (attempts)", 2),
+    ("r_accuracy", "r (accuracy)", 2),
+    ("auccess", "AUCCESS", 3),
+]
 
 
 def _cell(score: Score, key: str, digits: int) -> str:
@@ -169,8 +187,12 @@ def _html_table(header: list[str], rows: list[list[str]]) -> str:
 
 def _intro(comparison: Comparison) -> list[str]:
     c = comparison.conventions
-    boot = (f"95% CIs: 2.5-97.5 percentiles of {comparison.replicates} bootstrap replicates (seed {comparison.seed}),"
-            " resampling participants and runs within each level." if comparison.replicates else "No bootstrap.")
+    boot = (
+        f"95% CIs: 2.5-97.5 percentiles of {comparison.replicates} bootstrap replicates (seed {comparison.seed}),"
+        " resampling participants and runs within each level."
+        if comparison.replicates
+        else "No bootstrap."
+    )
     return [
         f"{len(comparison.levels)} levels, each weighted equally. {boot}",
         f"Conventions: strict time limit {c.strict_time_limit}, time limit {c.time_limit_ms / 1000:g} s, "
@@ -179,8 +201,22 @@ def _intro(comparison: Comparison) -> list[str]:
 
 
 def _markdown(comparison: Comparison, figs: dict[str, Path], out: Path) -> str:
-    parts = ["# Model vs people", "", *_intro(comparison), "", "## Table 1", "", _md_table(*table1_rows(comparison)),
-             "", "## Per level", "", _md_table(*level_rows(comparison)), "", "## Figures", ""]
+    parts = [
+        "# Model vs people",
+        "",
+        *_intro(comparison),
+        "",
+        "## Table 1",
+        "",
+        _md_table(*table1_rows(comparison)),
+        "",
+        "## Per level",
+        "",
+        _md_table(*level_rows(comparison)),
+        "",
+        "## Figures",
+        "",
+    ]
     for title, path in figs.items():
         parts += [f"### {title}", "", f"![{title}]({path.relative_to(out).as_posix()})", ""]
     if comparison.notes:
@@ -189,17 +225,28 @@ def _markdown(comparison: Comparison, figs: dict[str, Path], out: Path) -> str:
 
 
 def _html(comparison: Comparison, figs: dict[str, Path], out: Path) -> str:
-    style = ("body{font-family:sans-serif;max-width:1400px;margin:2em auto}table{border-collapse:collapse;"
-             "font-size:13px}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}"
-             "td:first-child{text-align:left}img{max-width:100%}")
-    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>Model vs people</title><style>{style}"
-             "</style></head><body><h1>Model vs people</h1>"]
+    style = (
+        "body{font-family:sans-serif;max-width:1400px;margin:2em auto}table{border-collapse:collapse;"
+        "font-size:13px}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}"
+        "td:first-child{text-align:left}img{max-width:100%}"
+    )
+    parts = [
+        f"<!doctype html><html><head><meta charset='utf-8'><title>Model vs people</title><style>{style}"
+        "</style></head><body><h1>Model vs people</h1>"
+    ]
     parts += [f"<p>{html.escape(p)}</p>" for p in _intro(comparison)]
-    parts += ["<h2>Table 1</h2>", _html_table(*table1_rows(comparison)), "<h2>Per level</h2>",
-              _html_table(*level_rows(comparison)), "<h2>Figures</h2>"]
+    parts += [
+        "<h2>Table 1</h2>",
+        _html_table(*table1_rows(comparison)),
+        "<h2>Per level</h2>",
+        _html_table(*level_rows(comparison)),
+        "<h2>Figures</h2>",
+    ]
     for title, path in figs.items():
-        parts.append(f"<h3>{html.escape(title)}</h3><img src='{html.escape(path.relative_to(out).as_posix())}' "
-                     f"alt='{html.escape(title)}'>")
+        parts.append(
+            f"<h3>{html.escape(title)}</h3><img src='{html.escape(path.relative_to(out).as_posix())}' "
+            f"alt='{html.escape(title)}'>"
+        )
     if comparison.notes:
         parts.append("<h2>Notes</h2><ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in comparison.notes) + "</ul>")
     parts.append("</body></html>")

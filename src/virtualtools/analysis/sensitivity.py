@@ -54,9 +54,13 @@ def sensitivity(
         replicates, seed: the bootstrap (participants and runs resampled within levels).
     """
     people = humans if isinstance(humans, Dataset) else read_people(humans, conventions)
-    models = [data if isinstance(data, Dataset) else read_runs(data, f"{parameter or 'value'}={value}")
-              for value, data in runs_by_value.items()]
+    models = [
+        data if isinstance(data, Dataset) else read_runs(data, f"{parameter or 'value'}={value}")
+        for value, data in runs_by_value.items()
+    ]
     table = compare(people, models, conventions=conventions, replicates=replicates, seed=seed)
-    points = [SensitivityPoint(value, row.total_abcs, row.ci.get("total_abcs", (float("nan"),) * 2), row.source)
-              for value, row in zip(runs_by_value, table.models, strict=True)]
+    points = [
+        SensitivityPoint(value, row.total_abcs, row.ci.get("total_abcs", (float("nan"),) * 2), row.source)
+        for value, row in zip(runs_by_value, table.models, strict=True)
+    ]
     return Sensitivity(points, table.levels, parameter, default)

@@ -186,8 +186,15 @@ def _moved(polys: list[list[Vec]], centroid: Vec, pose: tuple[float, float, floa
     c, s = math.cos(angle), math.sin(angle)
     out = []
     for p in polys:
-        out.append([(x + c * (px - centroid[0]) - s * (py - centroid[1]),
-                     y + s * (px - centroid[0]) + c * (py - centroid[1])) for px, py in p])
+        out.append(
+            [
+                (
+                    x + c * (px - centroid[0]) - s * (py - centroid[1]),
+                    y + s * (px - centroid[0]) + c * (py - centroid[1]),
+                )
+                for px, py in p
+            ]
+        )
     return out
 
 

@@ -20,7 +20,8 @@ const DEFAULTS = {
   // Fast path: stop a run whose result is decided. Success stops every run; a run also stops
   // (as a failure) when, for restHold world-seconds, no point of any dynamic body has moved
   // faster than restSpeed px/s between samples (translation plus rotation at the body's rim)
-  // and no goal timer runs. Proven on the whole human replay (docs/engine.md).
+  // and no goal timer runs. Proven on the whole human replay, deterministic and noisy
+  // (benchmarks/stop_rule.py, docs/engine.md).
   stopEarly: true,
   restSpeed: 1,
   restHold: 0.6,
