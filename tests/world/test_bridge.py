@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from handmade import make_level
-from virtualtools import EngineError, simulate
+from virtualtools import EngineError, simulate, simulate_many
 from virtualtools.world.bridge import Engine, engine
 
 
@@ -31,3 +31,14 @@ def test_a_worker_that_dies_is_replaced_on_the_next_request():
     assert again["results"] == first["results"]
     eng.close()
     assert simulate(level, "obj1", (100, 100)).legal
+
+
+def test_a_request_larger_than_the_workers_read_buffer_arrives_whole():
+    # 40,000 placements in one request: about 1.7 MB of JSON, read in several pieces.
+    level = make_level(
+        {"Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15}}, None
+    )
+    actions = [("obj1", (100 + i % 400, 100)) for i in range(40_000)]
+    outs = simulate_many(level, actions, max_time=0.1)
+    assert len(outs) == 40_000 and all(o.legal for o in outs)
+    assert outs[0] == simulate_many(level, actions[:1], max_time=0.1)[0]
