@@ -23,7 +23,8 @@ export const PATCHES = [
       'hashPair built a string ("3 12") for every arbiter lookup, contact and handler lookup. ' +
       'Its arguments are small non-negative integers (shape ids, vertex indices, collision ' +
       'types), so lo * 2^21 + hi is equal exactly when the strings are equal -- including the ' +
-      'deliberate symmetry and the contact-hash coincidences chipmunk accepts.',
+      'deliberate symmetry and the contact-hash coincidences chipmunk accepts. (Exact while ' +
+      'ids stay below 2^21: space.js resets the shape-id counter for every space it builds.)',
     find: "return a < b ? a + ' ' + b : b + ' ' + a;",
     replace: 'return a < b ? a * 2097152 + b : b * 2097152 + a;',
     count: 1,
