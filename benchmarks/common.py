@@ -28,12 +28,15 @@ def level_files() -> dict[str, Path]:
 
 
 def human_placements(per_level: int | None = None, total: int | None = None, seed: int = 0, paper_only: bool = True):
-    """Legal human placements from the reference replay: (level_json, tool, x, y)."""
+    """Legal human placements from the reference replay: (level_json, tool, x, y); all the
+    distinct ones (sorted) unless ``per_level`` or ``total`` asks for a seeded sample."""
     with open(need_data() / "reference" / "replay_reference.csv") as f:
         rows = [r for r in csv.DictReader(f) if r["eps_legal"] == "True"]
     if paper_only:
         rows = [r for r in rows if r["level_json"] != "FridgeMagnet"]
     distinct = sorted({(r["level_json"], r["tool"], float(r["x"]), float(r["y"])) for r in rows})
+    if per_level is None and total is None:
+        return distinct
     rng = random.Random(seed)
     if per_level is not None:
         out = []

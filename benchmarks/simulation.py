@@ -33,7 +33,7 @@ def per_placement(n: int, rounds: int = 5) -> None:
     workloads = {
         "det": lambda lv, t, p, i: simulate(lv, t, p, path=False),
         "noisy": lambda lv, t, p, i: simulate_many(lv, [(t, p)], noise, [i]),
-        "stock": simulate_on_stock_,
+        "stock": lambda lv, t, p, i: simulate_on_stock(lv, t, p),
         "bare": lambda lv, t, p, i: bare_chipmunk(lv, t, p),
         "pymunk": lambda lv, t, p, i: bare_pymunk(lv, t, p),
     }
@@ -65,10 +65,6 @@ def per_placement(n: int, rounds: int = 5) -> None:
     print(f"   per placement {paired['bare']:.3f}")
     print(f"  bare pymunk 7, 20 s       {p:7.2f} ms   engine / bare pymunk = {d / p:.3f}", end="")
     print(f"   per placement {paired['pymunk']:.3f}")
-
-
-def simulate_on_stock_(level, tool, pos, i) -> None:
-    simulate_on_stock(level, tool, pos)
 
 
 def throughput(batch: int, level_name: str = "Catapult", repeats: int = 3) -> None:

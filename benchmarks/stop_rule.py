@@ -13,7 +13,6 @@ change and the world steps it leaves (a run stopped at step k costs k of the 200
 from __future__ import annotations
 
 import argparse
-import csv
 import statistics
 from collections import defaultdict
 
@@ -21,11 +20,10 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from common import need_data
+from common import human_placements, level_files
 from virtualtools import load_level
 from virtualtools.experiment.executors import ProcessPool
 from virtualtools.world.bridge import engine
-from virtualtools.world.replay import find_levels
 
 SPEEDS = (1, 2, 5)
 HOLDS = (0.3, 0.4, 0.6)
@@ -105,13 +103,9 @@ def main() -> None:
     ap.add_argument("--noise-seeds", type=int, nargs="*", default=[0, 1000])
     ap.add_argument("--workers", type=int, default=None)
     args = ap.parse_args()
-    data = need_data()
-    files = find_levels([data / "levels" / "Original", data / "levels" / "Fork"])
-    with open(data / "reference" / "replay_reference.csv") as f:
-        rows = [r for r in csv.DictReader(f) if r["eps_legal"] == "True"]
-    placements = sorted({(r["level_json"], r["tool"], float(r["x"]), float(r["y"])) for r in rows})
+    files = level_files()
     by_level = defaultdict(list)
-    for name, tool, x, y in placements:
+    for name, tool, x, y in human_placements(paper_only=False):
         by_level[name].append({"tool": tool, "pos": [x, y]})
     pool = ProcessPool(args.workers)
     for seed in [None, *args.noise_seeds]:

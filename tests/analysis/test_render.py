@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
+from handmade import cup
 from virtualtools.render import draw_level, render_level
 from virtualtools.world import Level
 
@@ -26,15 +27,7 @@ def _level() -> Level:
                         "density": 0,
                         "vertices": [[0, 0], [0, 200], [300, 200], [300, 0]],
                     },
-                    "Goal": {
-                        "type": "Container",
-                        "color": "black",
-                        "density": 0,
-                        "points": [[330, 100], [330, 5], [375, 5], [375, 100]],
-                        "width": 10,
-                        "innerColor": "green",
-                        "outerColor": "black",
-                    },
+                    "Goal": cup(330, 375, 100),
                     "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [100, 215], "radius": 15},
                     "Box": {"type": "Poly", "vertices": [[450, 0], [450, 50], [500, 50], [500, 0]]},
                 },

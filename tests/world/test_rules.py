@@ -125,17 +125,7 @@ def test_compound_moment_is_the_parallel_axis_sum():
 
 def test_container_walls_and_sensor_follow_the_worked_example():
     level = make_level(
-        {
-            "Goal": {
-                "type": "Container",
-                "color": "black",
-                "density": 0,
-                "points": [[330, 100], [330, 5], [375, 5], [375, 100]],
-                "width": 10,
-                "innerColor": "green",
-                "outerColor": "black",
-            }
-        },
+        {"Goal": cup(330, 375, 100)},  # points [[330, 100], [330, 5], [375, 5], [375, 100]], width 10
         None,
     )
     shapes = next(b for b in describe(level) if b["name"] == "Goal")["shapes"]

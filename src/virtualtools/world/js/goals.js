@@ -16,15 +16,17 @@ const NEVER = { won: () => false, running: () => false, targets: [], goal: null,
 
 function makeGoal(world, gcond, clock) {
   if (!gcond) return NEVER;
-  // A goal about the placed tool cannot be met when nothing is placed (the no-action run of a
-  // level whose target is PLACED): that run fails, with no target to measure.
-  const unplaced = (n) => n === 'PLACED' && !world.byName.PLACED;
-  if (unplaced(gcond.obj) && (gcond.type === 'SpecificInGoal' || gcond.type === 'SpecificTouch')) return NEVER;
+  // The object a goal names. PLACED with nothing placed (the no-action run of a level whose
+  // target is the tool) is null: a goal about it cannot be met and has no target to measure.
+  const lookup = (name, field) => {
+    const rec = world.byName[name];
+    if (rec || name === 'PLACED') return rec || null;
+    throw new Error(`gcond.${field}: no object named ${name}`);
+  };
   const type = gcond.type;
   const duration = Number(gcond.duration || 0);
-  const goalName = gcond.goal;
-  const goalRec = world.byName[goalName];
-  if (!goalRec) throw new Error(`gcond.goal: no object named ${goalName}`);
+  const goalRec = lookup(gcond.goal, 'goal');
+  if (!goalRec) return NEVER;
   let entry = null;
   const state = {
     type,
@@ -38,8 +40,8 @@ function makeGoal(world, gcond, clock) {
   const space = world.space;
 
   if (type === 'SpecificInGoal') {
-    const target = world.byName[gcond.obj];
-    if (!target) throw new Error(`gcond.obj: no object named ${gcond.obj}`);
+    const target = lookup(gcond.obj, 'obj');
+    if (!target) return NEVER;
     state.targets = [target];
     space.addCollisionHandler(
       SOLID,
@@ -60,9 +62,8 @@ function makeGoal(world, gcond, clock) {
     const members = new Set();
     const listed = new Set();
     for (const n of gcond.objlist || []) {
-      if (unplaced(n)) continue;
-      const rec = world.byName[n];
-      if (!rec) throw new Error(`gcond.objlist: no object named ${n}`);
+      const rec = lookup(n, 'objlist');
+      if (!rec) continue;
       listed.add(rec);
       state.targets.push(rec);
     }
@@ -123,8 +124,8 @@ function makeGoal(world, gcond, clock) {
       },
     );
   } else if (type === 'SpecificTouch' || type === 'AnyTouch') {
-    const other = type === 'SpecificTouch' ? world.byName[gcond.obj] : null;
-    if (type === 'SpecificTouch' && !other) throw new Error(`gcond.obj: no object named ${gcond.obj}`);
+    const other = type === 'SpecificTouch' ? lookup(gcond.obj, 'obj') : null;
+    if (type === 'SpecificTouch' && !other) return NEVER;
     const pair = (arb) => {
       const [a, b] = arb.getShapes();
       const oa = objOf(a);
