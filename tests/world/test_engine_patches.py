@@ -5,6 +5,7 @@ against the original engine's recorded final states as well.)"""
 
 from __future__ import annotations
 
+import csv
 import json
 import subprocess
 from pathlib import Path
@@ -63,9 +64,8 @@ def test_patched_and_stock_engines_agree_to_the_bit_on_the_suite(path, stock):
 
 
 def test_patched_and_stock_engines_agree_on_human_placements(tool_games, stock):
-    import csv
-
-    rows = list(csv.DictReader(open(tool_games / "reference" / "replay_reference.csv")))
+    with open(tool_games / "reference" / "replay_reference.csv") as f:
+        rows = list(csv.DictReader(f))
     by_level: dict[str, list[dict]] = {}
     for r in rows:
         if r["eps_legal"] == "True" and len(by_level.setdefault(r["level_json"], [])) < 6:
