@@ -15,6 +15,7 @@ def test_public_names():
             "PlacementError",
             "VirtualToolsError",
             "__version__",
+            "engine_info",
             "engine_version",
             "is_legal",
             "load_level",

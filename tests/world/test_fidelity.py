@@ -11,7 +11,7 @@ import pytest
 
 from virtualtools import load_level
 from virtualtools import simulate_many as simulate_many_
-from virtualtools.world.replay import ORIGINAL_RELEASE_MAP, read_humans, replay_humans
+from virtualtools.experiment.replay import LAUNCH_SWAP, read_humans, replay_humans
 
 
 def simulate_many(*args, **kw):
@@ -32,7 +32,7 @@ KNOWN_DIFFERENCE = [("Subj_85", "Prevention_B", "obj1", 455.0, 358.0)]
 def replay(tool_games):
     humans = read_humans(tool_games / "data" / "original_levels" / "humans" / "FullGameSuccessData.csv")
     dirs = [tool_games / "levels" / "Original", tool_games / "levels" / "Fork"]
-    return replay_humans(humans, dirs, trial_map=ORIGINAL_RELEASE_MAP, executor=2)
+    return replay_humans(humans, dirs, trial_map=LAUNCH_SWAP, executor=2)
 
 
 def test_replay_reproduces_the_recorded_outcomes(replay):

@@ -13,7 +13,18 @@ from virtualtools.world.simulate import describe
 
 BALL = {"type": "Ball", "color": "red", "density": 1, "radius": 15}
 TABLE = {"type": "Poly", "color": "black", "density": 0, "vertices": [[0, 0], [0, 200], [300, 200], [300, 0]]}
-TIMEOUT = sum([0.1] * 200)  # 20.000000000000014, what the original reports for a time-out
+
+
+def _loop_time(steps: int) -> float:
+    """The clock as the engine advances it, ``t += 0.1`` per step. Not ``sum()``: Python 3.12+
+    sums floats with compensation and would give exactly 20.0."""
+    t = 0.0
+    for _ in range(steps):
+        t += 0.1
+    return t
+
+
+TIMEOUT = _loop_time(200)  # 20.000000000000014, what the original reports for a time-out
 
 
 def ball(x, y, **kw):

@@ -19,14 +19,16 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 from scipy.stats import gaussian_kde
 
+from ..errors import LevelError
 from ..render import draw_level
 from ..world import Level, load_level
+from ..world.files import LAUNCH_SWAP, trial_level_files
 from .loading import DataError, Dataset
 
 TOOL_COLORS = {"obj1": "#ff7f0e", "obj2": "#9467bd", "obj3": "#17becf"}
 EXTRA_TOOL_COLORS = ["#8c564b", "#e377c2", "#bcbd22"]
-# The release's Launch_A.json/Launch_B.json are swapped relative to the data (tool-games README).
-PUBLISHED_LAUNCH_SWAP = {"Launch_A": "Launch_B", "Launch_B": "Launch_A"}
+# One definition for the whole package (world/files.py); kept here under its old name.
+PUBLISHED_LAUNCH_SWAP = LAUNCH_SWAP
 ROW_TITLES = {"first": "first placement", "solving": "solving placement"}
 
 
@@ -40,22 +42,13 @@ def level_files(
 
     ``aliases`` maps a trial name to the stem of the file it was played on (by default the
     published Launch_A/B swap; pass ``{}`` for files whose names match the data). ``overrides``
-    maps trial names to explicit paths and wins over both.
+    maps trial names to explicit paths and wins over both. The search is
+    :func:`virtualtools.world.files.trial_level_files`; a bad path is a :class:`DataError`.
     """
-    by_stem: dict[str, Path] = {}
-    for d in dirs:
-        d = Path(d)
-        if not d.is_dir():
-            raise DataError("not a directory of level files", path=d)
-        for p in sorted(d.rglob("*.json")):
-            by_stem.setdefault(p.stem, p)
-    files = dict(by_stem)
-    for trial, stem in (aliases or {}).items():
-        if stem in by_stem:
-            files[trial] = by_stem[stem]
-    for trial, path in (overrides or {}).items():
-        files[trial] = Path(path)
-    return files
+    try:
+        return trial_level_files(dirs, launch_swap=False, aliases=aliases, overrides=overrides)
+    except LevelError as e:
+        raise DataError(str(e)) from None
 
 
 def load_levels(files: Mapping[str, Path], names: Iterable[str]) -> dict[str, Level]:

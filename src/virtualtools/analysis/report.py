@@ -10,11 +10,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from .. import engine_info
+from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT
 from . import figures
 from .loading import Dataset, align_levels, read_people, read_runs
 from .metrics import Comparison, Score, compare
 from .outcomes import PAPER_CONVENTIONS, Conventions
-from .placement_maps import PUBLISHED_LAUNCH_SWAP, level_files, load_levels
+from .placement_maps import level_files, load_levels
 
 MAP_COLUMNS = 5  # levels per placement-map figure
 
@@ -47,7 +49,7 @@ def build_report(
     conventions: Conventions = PAPER_CONVENTIONS,
     replicates: int = 2000,
     seed: int | None = 0,
-    launch_swap: bool = True,
+    launch_swap: bool = LAUNCH_SWAP_DEFAULT,
     level_overrides: Mapping[str, str | Path] | None = None,
 ) -> Report:
     """Score ``models`` (name -> run file) against ``humans`` and write the report to ``out_dir``.
@@ -93,7 +95,7 @@ def _write_figures(
         )
     mapped = next((d for d in datasets if d.placements is not None), None)
     if level_dirs and mapped is not None:
-        files = level_files(level_dirs, aliases=PUBLISHED_LAUNCH_SWAP if launch_swap else {}, overrides=overrides)
+        files = level_files(level_dirs, aliases=LAUNCH_SWAP if launch_swap else {}, overrides=overrides)
         levels = load_levels(files, comparison.levels)
         model = align_levels(people, mapped)
         for k in range(0, len(comparison.levels), MAP_COLUMNS):
@@ -107,7 +109,9 @@ def _write_figures(
 
 # ----- metrics.json ----------------------------------------------------------------------------
 def metrics_dict(comparison: Comparison) -> dict:
+    """The comparison as the ``metrics.json`` record, with the engine the package ships."""
     return {
+        "engine": engine_info(),
         "conventions": asdict(comparison.conventions),
         "bootstrap": {"replicates": comparison.replicates, "seed": comparison.seed},
         "levels": comparison.levels,

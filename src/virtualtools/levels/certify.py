@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import engine_info
 from ..world import Level, NoiseModel
 from .batch import legal_mask, no_action_succeeds, simulate_batch, successes
 from .build import DegenerateLevel
@@ -108,6 +109,7 @@ def certify(
             "guessing_counts": {t: [r.successes, r.legal] for t, r in rates.items()},
             "guessing_hits": {t: [list(p) for p in r.hits] for t, r in rates.items()},
             "guessing_grid": {"step": STEP, "offset": OFFSET, "max_time": 20, "noise": None},
+            "engine": engine_info(),
         }
     )
     return meta
@@ -161,6 +163,7 @@ def recertify_noise(level: Level, meta: dict[str, Any], *, executor: Any = None)
         k: v for k, v in meta.items() if k not in ("solutions", "fragile_solutions", "noisy_success", "noisy_confirmed")
     }
     new = noisy_solutions(level, stored_rates(meta), executor=executor)
+    new["engine"] = engine_info()  # the noisy part was redone on this engine
     keys = list(meta)
     merged = {**out, **new}
     return {k: merged[k] for k in keys if k in merged} | {k: v for k, v in merged.items() if k not in keys}

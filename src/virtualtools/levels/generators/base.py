@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ... import engine_info
 from ...errors import VirtualToolsError
 from ...world import Level
 from ..batch import legal_mask, no_action_succeeds, successes
@@ -105,6 +106,7 @@ class Template:
                 "filter_region": [round(v, 1) for v in self.region(params)],
                 "params": {k: round(v, 3) for k, v in params.items()},
                 "concept": self.concept,
+                "engine": engine_info(),
             }
             level.name = f"{self.name}_{seed}"
             return level

@@ -6,25 +6,24 @@ original ToolPicker ran it, and compared with the recorded ``SuccessPlace``.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
-from ..errors import LevelError, VirtualToolsError
-from .batch import simulate_many
-from .level import Level, load_level
+from .. import engine_info
+from ..errors import LevelError
+from ..world import Level, load_level, simulate_many
+from ..world.files import LAUNCH_SWAP, find_level_files
+from .humans import HumanDataError, read_humans
 
-HUMAN_COLUMNS = ("ID", "Trial", "Tool", "PosX", "PosY", "SuccessPlace")
-
-# The original release's Launch_A.json and Launch_B.json are swapped relative to its data
-# (ENGINE-FIDELITY §3.2): rows labelled Launch_A were played on Launch_B.json, and vice versa.
-ORIGINAL_RELEASE_MAP = {"Launch_A": "Launch_B", "Launch_B": "Launch_A"}
+__all__ = ["LAUNCH_SWAP", "ReplayError", "ReplayResult", "read_humans", "replay_humans"]
 
 
-class ReplayError(VirtualToolsError, ValueError):
-    """The human file or the level folders do not fit together."""
+class ReplayError(HumanDataError):
+    """The human data and the level files do not fit together (a trial without a level file)."""
 
 
 @dataclass
@@ -58,32 +57,20 @@ class ReplayResult:
         )
 
     def disagreements(self) -> pd.DataFrame:
+        """The rows whose engine outcome differs from the recorded one."""
         return self.rows[self.rows["engine_success"] != self.rows["human_success"]]
 
-
-def read_humans(path: str | Path) -> pd.DataFrame:
-    p = Path(path)
-    try:
-        df = pd.read_csv(p)
-    except (OSError, pd.errors.ParserError) as e:
-        raise ReplayError(f"{p}: cannot read the human data: {e}") from None
-    missing = [c for c in HUMAN_COLUMNS if c not in df.columns]
-    if missing:
-        raise ReplayError(f"{p}: missing column(s) {missing}; expected at least {list(HUMAN_COLUMNS)}")
-    df["SuccessPlace"] = df["SuccessPlace"].map(lambda v: str(v).strip().lower() == "true")
-    return df
-
-
-def find_levels(dirs: list[str | Path]) -> dict[str, Path]:
-    """Level files by stem, searched in ``dirs`` in order (the first one wins)."""
-    found: dict[str, Path] = {}
-    for d in dirs:
-        d = Path(d)
-        if not d.is_dir():
-            raise ReplayError(f"{d}: not a folder of level files")
-        for f in sorted(d.glob("*.json")):
-            found.setdefault(f.stem, f)
-    return found
+    def to_json(self) -> str:
+        """The replay as JSON: the engine that ran it, the agreement, and every row."""
+        return json.dumps(
+            {
+                "engine": engine_info(),
+                "agreement": self.agreement,
+                "total": self.total,
+                "rows": json.loads(self.rows.to_json(orient="records")),
+            },
+            indent=1,
+        )
 
 
 def replay_humans(
@@ -95,8 +82,16 @@ def replay_humans(
     stop_early: bool = True,
     progress: Callable[[int], None] | None = None,
 ) -> ReplayResult:
-    """Simulate every distinct human placement; ``trial_map`` maps trial names to level stems."""
-    files = find_levels(level_dirs)
+    """Simulate every distinct human placement of ``humans`` (a :func:`read_humans` frame) on the
+    level files found in ``level_dirs`` (files or folders, searched recursively).
+
+    ``trial_map`` maps trial names to level file stems (e.g. :data:`LAUNCH_SWAP` for the
+    published release); ``progress`` is called after each trial with its number of rows.
+    """
+    try:
+        files = find_level_files(level_dirs)
+    except LevelError as e:
+        raise ReplayError(str(e)) from None
     trial_map = trial_map or {}
     trials = sorted(humans["Trial"].unique())
     stems = {t: trial_map.get(t, t) for t in trials}
@@ -108,10 +103,7 @@ def replay_humans(
         level: Level = load_level(files[stems[trial]])
         sub = humans[humans["Trial"] == trial]
         keys = list(dict.fromkeys(zip(sub["Tool"], sub["PosX"].astype(float), sub["PosY"].astype(float))))
-        try:
-            outcomes = simulate_many(level, [(t, (x, y)) for t, x, y in keys], executor=executor, stop_early=stop_early)
-        except LevelError:
-            raise
+        outcomes = simulate_many(level, [(t, (x, y)) for t, x, y in keys], executor=executor, stop_early=stop_early)
         by_key = dict(zip(keys, outcomes))
         for _, h in sub.iterrows():
             o = by_key[(h["Tool"], float(h["PosX"]), float(h["PosY"]))]
