@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from ..world import Level, NoiseModel, Outcome, simulate_many, simulate_no_action
@@ -33,9 +33,13 @@ def simulate_batch(
     noise: NoiseModel | None = None,
     seeds: Sequence[int] | int | None = None,
     executor: Any = None,
+    progress: Callable[[int], None] | None = None,
 ) -> list[Outcome]:
-    """Deterministic (or, with ``noise``, noisy) outcomes of ``actions``, without paths."""
-    return simulate_many(level, list(actions), noise=noise, seeds=seeds, executor=executor, max_time=max_time)
+    """Deterministic (or, with ``noise``, noisy) outcomes of ``actions``, without paths;
+    ``progress(n)`` is called as each chunk of ``n`` simulations is done."""
+    return simulate_many(
+        level, list(actions), noise=noise, seeds=seeds, executor=executor, max_time=max_time, progress=progress
+    )
 
 
 def no_action_succeeds(level: Level) -> bool:
@@ -46,5 +50,8 @@ def no_action_succeeds(level: Level) -> bool:
     return simulate_no_action(level).success
 
 
-def successes(level: Level, actions: Sequence[Action], *, executor: Any = None) -> list[bool]:
-    return [o.success for o in simulate_batch(level, actions, executor=executor)]
+def successes(
+    level: Level, actions: Sequence[Action], *, executor: Any = None, progress: Callable[[int], None] | None = None
+) -> list[bool]:
+    """Whether each of ``actions`` solves ``level`` (deterministic physics)."""
+    return [o.success for o in simulate_batch(level, actions, executor=executor, progress=progress)]

@@ -10,6 +10,7 @@ grid with the same offset (a subset of this one) can be recomputed and compared 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,14 +36,25 @@ class GridRate:
 
 
 def grid(step: int = STEP, offset: int = OFFSET) -> list[tuple[float, float]]:
+    """The grid points x, y in {offset, offset + step, ...} < 600."""
     vals = np.arange(offset, 600, step, dtype=float)
     return [(float(x), float(y)) for x in vals for y in vals]
 
 
-def grid_rate(level: Level, tool: str, *, step: int = STEP, offset: int = OFFSET, executor: Any = None) -> GridRate:
+def grid_rate(
+    level: Level,
+    tool: str,
+    *,
+    step: int = STEP,
+    offset: int = OFFSET,
+    executor: Any = None,
+    progress: Callable[[int], None] | None = None,
+) -> GridRate:
+    """The guessing rate of ``tool`` on the grid ``step``/``offset``; ``progress(n)`` is called
+    as each chunk of ``n`` legal points has been simulated."""
     points = grid(step, offset)
     legal = [p for p, ok in zip(points, legal_mask(level, [(tool, p) for p in points]), strict=False) if ok]
-    won = successes(level, [(tool, p) for p in legal], executor=executor)
+    won = successes(level, [(tool, p) for p in legal], executor=executor, progress=progress)
     hits = tuple(p for p, w in zip(legal, won, strict=False) if w)
     return GridRate(tool, len(legal), len(hits), hits)
 

@@ -9,15 +9,14 @@ from __future__ import annotations
 
 import json
 import sys
-from pathlib import Path
 
 from ..world import Level
+from . import SUITE_DIR
 from .build import DegenerateLevel
 from .certify import certify, easiest_rate, recertify_noise
 from .concept_designs import CONCEPT_DESIGNS, subconcepts
 from .designs import DESIGNS
 
-SUITE_DIR = Path(__file__).parent / "suite"
 ALL_DESIGNS = [*DESIGNS, *CONCEPT_DESIGNS]
 
 
