@@ -102,8 +102,12 @@ def echo_err(line: str) -> None:
 def progress(description: str, total: int) -> Iterator[Callable[[int], None]]:
     """A progress bar on stderr for a batch of ``total`` items; yields ``advance(n)``.
 
-    Transient: it disappears when done, and prints nothing when stderr is not a terminal.
+    Transient: it disappears when done. Nothing at all is drawn when stderr is not a terminal
+    (a log file or a test gets the command's own output only).
     """
+    if not stderr.is_terminal:
+        yield lambda n=1: None
+        return
     with Progress(
         TextColumn(description),
         BarColumn(),

@@ -5,9 +5,10 @@ from pathlib import Path
 
 import pytest
 
+from virtualtools.levels import SUITE_DIR
 from virtualtools.world import Level
 
-SUITE = Path(__file__).parents[2] / "src" / "virtualtools" / "levels" / "suite"
+SUITE = SUITE_DIR
 FILES = sorted(SUITE.glob("*.json"))
 
 

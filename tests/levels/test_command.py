@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
 
 from virtualtools.cli import app
+from virtualtools.levels import SUITE_DIR
 
-FILES = sorted((Path(__file__).parents[2] / "src" / "virtualtools" / "levels" / "suite").glob("*.json"))
+FILES = sorted(SUITE_DIR.glob("*.json"))
 
 
 @pytest.mark.slow

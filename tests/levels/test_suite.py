@@ -3,17 +3,16 @@ failures replay; guessing rates match a fresh coarse-grid computation; noisy rob
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
+from virtualtools.levels import SUITE_DIR
 from virtualtools.levels.batch import legal_mask, no_action_succeeds, simulate_batch
 from virtualtools.levels.certify import JITTER, NOISY_SEEDS, RATE_RANGE, TEST_MIN, TEST_SEEDS
 from virtualtools.levels.concept_designs import SUBCONCEPTS
 from virtualtools.levels.guessing import grid
 from virtualtools.world import Container, NoiseModel, simulate_many
 
-FILES = sorted((Path(__file__).parents[2] / "src" / "virtualtools" / "levels" / "suite").glob("*.json"))
+FILES = sorted(SUITE_DIR.glob("*.json"))
 
 CATEGORIES = {"direct launching", "indirect launching", "destroying structure", "maintaining structure", "tipping"}
 COARSE_STEP = 60  # a subset of the stored 20-px grid (same 10-px offset)

@@ -12,11 +12,11 @@ from pathlib import Path
 
 import pytest
 
-import virtualtools.levels
 from virtualtools import load_level
+from virtualtools.levels import SUITE_DIR
 from virtualtools.world.bridge import JS_DIR, Engine, bundle_path, engine, node_executable
 
-SUITE = Path(virtualtools.levels.__file__).parent / "suite"
+SUITE = SUITE_DIR
 FULL_RUN = {"stopEarly": False, "finalState": True}
 NOISES = [
     {"collision_direction": 0.2, "collision_elasticity": 0.2},

@@ -125,7 +125,7 @@ UNSUP = dict(
     cup_h=50,
 )
 # The catapult template at our parameters, with a cup that reaches the right wall.
-CAT = dict(fulcrum_x=240, fulcrum_h=40, lever_l=240, ball_r=13, wall_x=380, wall_h=90, cup_w=190)
+CAT = dict(fulcrum_x=240, fulcrum_h=40, lever_l=240, ball_r=13, wall_gap=20, wall_h=90)
 
 CONCEPT_DESIGNS: list[Design] = [
     Design(
