@@ -7,6 +7,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
+import virtualtools
 from virtualtools.cli import app
 
 HEADER = "ID,Trial,AttemptNum,Tool,PosX,PosY,Time,SuccessTrial,TrialOrder,SuccessPlace\n"
@@ -50,6 +51,7 @@ def test_report_writes_markdown_html_json(tmp_path, files):
     assert "<table>" in html and "figures/curves_first_model.png" in html
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["levels"] == ["Basic", "Gap"]
+    assert metrics["engine"] == virtualtools.engine_info()
     toy = metrics["rows"][1]
     assert toy["name"] == "toy" and toy["accuracy"] == pytest.approx(1.0)
     assert toy["avg_attempts"] == pytest.approx(1.5)
