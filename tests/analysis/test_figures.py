@@ -90,7 +90,7 @@ def test_level_files_apply_the_published_launch_swap(tmp_path):
     assert PUBLISHED_LAUNCH_SWAP == {"Launch_A": "Launch_B", "Launch_B": "Launch_A"}
     with pytest.raises(DataError, match="no level file for trial.*Gap"):
         load_levels(files, ["Basic", "Gap"])
-    with pytest.raises(DataError, match="not a directory"):
+    with pytest.raises(DataError, match="absent: no such file or folder"):
         level_files([tmp_path / "absent"])
 
 
