@@ -10,6 +10,7 @@ from pathlib import Path
 
 from virtualtools import load_level
 from virtualtools.world.bridge import Engine, bundle_path
+from virtualtools.world.files import find_level_files
 from virtualtools.world.simulate import core_options, describe, level_key
 
 TOOL_GAMES = Path(__file__).resolve().parents[1] / ".." / "shared" / "tool-games"
@@ -23,8 +24,7 @@ def need_data() -> Path:
 
 
 def level_files() -> dict[str, Path]:
-    root = need_data() / "levels"
-    return {p.stem: p for p in sorted(root.glob("*/*.json"))}
+    return find_level_files([need_data() / "levels"])
 
 
 def human_placements(per_level: int | None = None, total: int | None = None, seed: int = 0, paper_only: bool = True):

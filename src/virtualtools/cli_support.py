@@ -25,6 +25,13 @@ from .errors import VirtualToolsError
 stderr = Console(stderr=True)
 
 
+# The one help text of --launch-swap (replay-humans, report); the swap is world/files.py's.
+LAUNCH_SWAP_HELP = (
+    "Trials Launch_A/B were played on the published release's Launch_B/A.json (ENGINE-FIDELITY 3.2); "
+    "--no-launch-swap for files named as the data."
+)
+
+
 class CliError(VirtualToolsError):
     """A command-line value that is wrong in a way no option type can say (printed as one line)."""
 

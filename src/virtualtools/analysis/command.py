@@ -7,7 +7,8 @@ from typing import Annotated
 
 import typer
 
-from ..errors import VirtualToolsError
+from ..cli_support import LAUNCH_SWAP_HELP, in_range, writable_folder
+from ..world.files import LAUNCH_SWAP_DEFAULT
 from .outcomes import ABCS_NORMS, Conventions
 from .report import build_report, table1_rows
 
@@ -47,14 +48,12 @@ def report(
         typer.Option("--level-file", help="TRIAL=JSON: the file a trial was played on (wins over --levels)."),
     ] = None,
     launch_swap: Annotated[
-        bool,
-        typer.Option(
-            "--launch-swap/--no-launch-swap",
-            help="Trials Launch_A/B were played on the published release's Launch_B/A.json.",
-        ),
-    ] = True,
-    replicates: Annotated[int, typer.Option("--replicates", min=0, help="Bootstrap replicates (0: no CIs).")] = 2000,
-    seed: Annotated[int, typer.Option("--seed", help="Bootstrap seed.")] = 0,
+        bool, typer.Option("--launch-swap/--no-launch-swap", help=LAUNCH_SWAP_HELP)
+    ] = LAUNCH_SWAP_DEFAULT,
+    replicates: Annotated[
+        int, typer.Option("--replicates", callback=in_range(0), help="Bootstrap replicates (0: no CIs).")
+    ] = 2000,
+    seed: Annotated[int, typer.Option("--seed", callback=in_range(0, 2**32 - 1), help="Bootstrap seed.")] = 0,
     strict_time_limit: Annotated[
         bool, typer.Option("--strict-time-limit", help="Drop a first placement made after 120 s too (rule H3).")
     ] = False,
@@ -69,21 +68,20 @@ def report(
     if abcs_norm not in ABCS_NORMS:
         raise typer.BadParameter(f"expected one of {list(ABCS_NORMS)}, got {abcs_norm!r}", param_hint="--abcs-norm")
     conventions = Conventions(strict_time_limit=strict_time_limit, guessing_capped=guessing_capped, abcs_norm=abcs_norm)
-    try:
-        result = build_report(
-            humans,
-            _pairs(model, "--model"),
-            out,
-            level_dirs=levels or [],
-            conventions=conventions,
-            replicates=replicates,
-            seed=seed,
-            launch_swap=launch_swap,
-            level_overrides=_pairs(level_file or [], "--level-file"),
-        )
-    except VirtualToolsError as e:
-        typer.echo(f"error: {e}", err=True)
-        raise typer.Exit(1) from None
+    models, overrides = _pairs(model, "--model"), _pairs(level_file or [], "--level-file")
+    writable_folder(out)
+    # A VirtualToolsError here is printed as one line by the vtools group (cli_support).
+    result = build_report(
+        humans,
+        models,
+        out,
+        level_dirs=levels or [],
+        conventions=conventions,
+        replicates=replicates,
+        seed=seed,
+        launch_swap=launch_swap,
+        level_overrides=overrides,
+    )
     header, rows = table1_rows(result.comparison)
     widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
     for r in [header, *rows]:

@@ -10,14 +10,12 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from ..cli_support import CliError, in_range, progress, writable_file
+from ..cli_support import LAUNCH_SWAP_HELP, CliError, in_range, progress, writable_file
 from ..levels import SUITE_DIR
 from ..world import load_level, simulate
 from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT, find_level_files
 
 console = Console()
-
-LAUNCH_SWAP_HELP = "Trials Launch_A/B were played on the published release's Launch_B/A.json (ENGINE-FIDELITY 3.2)."
 
 
 def demo(

@@ -11,6 +11,7 @@ import json
 import sys
 
 from ..world import Level
+from ..world.files import find_level_files
 from . import SUITE_DIR
 from .build import DegenerateLevel
 from .certify import certify, easiest_rate, recertify_noise
@@ -27,7 +28,7 @@ def _write(level: Level, name: str) -> None:
 
 def noise_only(names: list[str]) -> int:
     bad = 0
-    for path in sorted(SUITE_DIR.glob("*.json")):
+    for path in sorted(find_level_files([SUITE_DIR]).values()):
         if names and path.stem not in names:
             continue
         level = Level.from_dict(json.loads(path.read_text()), name=path.stem)
