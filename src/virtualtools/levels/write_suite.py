@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
+from ..cli_support import progress
 from ..world import Level
 from ..world.files import find_level_files
 from . import SUITE_DIR
@@ -28,43 +30,53 @@ def _write(level: Level, name: str) -> None:
 
 def noise_only(names: list[str]) -> int:
     bad = 0
-    for path in sorted(find_level_files([SUITE_DIR]).values()):
-        if names and path.stem not in names:
-            continue
-        level = Level.from_dict(json.loads(path.read_text()), name=path.stem)
-        try:
-            level.extra["meta"] = recertify_noise(level, level.extra["meta"], executor=2)
-        except DegenerateLevel as e:
-            print(f"{path.stem}: REJECTED {e}", flush=True)
-            bad += 1
-            continue
-        _write(level, path.stem)
-        m = level.extra["meta"]
-        print(f"{path.stem}: noisy {m['noisy_success']} fragile {m['fragile_solutions']}", flush=True)
+    paths = [p for p in sorted(find_level_files([SUITE_DIR]).values()) if not names or p.stem in names]
+    with progress("recertifying", len(paths)) as advance:
+        for path in paths:
+            bad += _noise_one(path)
+            advance(1)
     return 1 if bad else 0
+
+
+def _noise_one(path: Path) -> int:
+    level = Level.from_dict(json.loads(path.read_text()), name=path.stem)
+    try:
+        level.extra["meta"] = recertify_noise(level, level.extra["meta"], executor=2)
+    except DegenerateLevel as e:
+        print(f"{path.stem}: REJECTED {e}", flush=True)
+        return 1
+    _write(level, path.stem)
+    m = level.extra["meta"]
+    print(f"{path.stem}: noisy {m['noisy_success']} fragile {m['fragile_solutions']}", flush=True)
+    return 0
 
 
 def main(names: list[str]) -> int:
     if "--noise-only" in names:
         return noise_only([n for n in names if n != "--noise-only"])
     bad = 0
-    for d in ALL_DESIGNS:
-        if names and d.name not in names:
-            continue
-        level = d.level()
-        try:
-            meta = certify(level, concept=d.concept, category=d.category, pair=d.pair, executor=2)
-        except DegenerateLevel as e:
-            print(f"{d.name}: REJECTED {e}", flush=True)
-            bad += 1
-            continue
-        level.extra["meta"] = meta
-        _write(level, d.name)
-        print(
-            f"{d.name}: easiest {easiest_rate(meta):.3f} rates {meta['guessing_rate']} noisy {meta['noisy_success']}",
-            flush=True,
-        )
+    designs = [d for d in ALL_DESIGNS if not names or d.name in names]
+    with progress("certifying", len(designs)) as advance:
+        for d in designs:
+            bad += _certify_one(d)
+            advance(1)
     return 1 if bad else 0
+
+
+def _certify_one(d) -> int:
+    level = d.level()
+    try:
+        meta = certify(level, concept=d.concept, category=d.category, pair=d.pair, executor=2)
+    except DegenerateLevel as e:
+        print(f"{d.name}: REJECTED {e}", flush=True)
+        return 1
+    level.extra["meta"] = meta
+    _write(level, d.name)
+    print(
+        f"{d.name}: easiest {easiest_rate(meta):.3f} rates {meta['guessing_rate']} noisy {meta['noisy_success']}",
+        flush=True,
+    )
+    return 0
 
 
 if __name__ == "__main__":
