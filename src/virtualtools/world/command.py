@@ -11,6 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..cli_support import CliError, in_range, parse_xy, progress
+from ..errors import VirtualToolsError
 from .files import find_level_files
 from .level import load_level
 from .objects import Container, Goal
@@ -92,7 +93,7 @@ def levels_cmd(
 def _level_row(f: Path) -> list[str]:
     try:
         lv = load_level(f)
-    except Exception as e:  # a broken file is a row of the listing, not the end of it
+    except VirtualToolsError as e:  # a broken file is a row of the listing, not the end of it
         return [f.stem, f"[red]{e}[/red]", *[""] * (len(LEVEL_COLUMNS) - 2)]
     g = lv.gcond
     goal_kind = ""
