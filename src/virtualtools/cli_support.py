@@ -90,7 +90,7 @@ class VtoolsGroup(TyperGroup):
             if type(e).__name__ == "NoArgsIsHelpError":  # bare `vtools`: the help, not an error
                 typer.echo(e.ctx.get_help())
                 code = 0
-            elif debug:
+            elif debug and not _is_click_error(e):  # a bad command line has no useful traceback
                 raise
             else:
                 msg, code = _message(e)

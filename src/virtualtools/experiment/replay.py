@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
@@ -28,19 +28,24 @@ class ReplayError(HumanDataError):
 
 @dataclass
 class ReplayResult:
-    """One row per human placement: the recorded outcome and the engine's."""
+    """One row per human placement: the recorded outcome and the engine's; ``engine`` is the
+    :func:`virtualtools.engine_info` of the engine that ran it."""
 
     rows: pd.DataFrame
+    engine: dict[str, str] = field(default_factory=engine_info)
 
     @property
     def agreement(self) -> int:
+        """How many rows the engine reproduces."""
         return int((self.rows["engine_success"] == self.rows["human_success"]).sum())
 
     @property
     def total(self) -> int:
+        """How many rows (placements) were replayed."""
         return len(self.rows)
 
     def per_level(self) -> pd.DataFrame:
+        """Per trial: its file, placements, successes (human, engine), illegal ones, agreement."""
         r = self.rows
         g = r.groupby("trial", sort=True)
         return pd.DataFrame(
@@ -64,7 +69,7 @@ class ReplayResult:
         """The replay as JSON: the engine that ran it, the agreement, and every row."""
         return json.dumps(
             {
-                "engine": engine_info(),
+                "engine": self.engine,
                 "agreement": self.agreement,
                 "total": self.total,
                 "rows": json.loads(self.rows.to_json(orient="records")),
