@@ -10,7 +10,7 @@ from pathlib import Path
 
 from virtualtools import load_level
 from virtualtools.world.bridge import Engine, bundle_path
-from virtualtools.world.simulate import core_options, describe, level_key
+from virtualtools.world.simulate import core_options, describe
 
 TOOL_GAMES = Path(__file__).resolve().parents[1] / ".." / "shared" / "tool-games"
 PAPER_LEVELS = None  # the 20 levels of the paper: every file but FridgeMagnet
@@ -70,13 +70,13 @@ def stock_engine() -> Engine:
 
 def bare_chipmunk(level, tool, pos) -> None:
     """Stock chipmunk-js stepping the same scene for the full 20 s (2,200 steps), no rules."""
-    key, d = level_key(level)
+    key, d = level.engine_payload()
     stock_engine().request("bare", level_key=key, level_dict=d, jobs=[{"tool": tool, "pos": list(pos)}])
 
 
 def simulate_on_stock(level, tool, pos) -> None:
     """The engine's own simulate (rules, fast paths, bridge) on stock chipmunk-js."""
-    key, d = level_key(level)
+    key, d = level.engine_payload()
     stock_engine().request(
         "simulate",
         level_key=key,

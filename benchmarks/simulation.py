@@ -20,7 +20,7 @@ from collections import defaultdict
 
 from common import bare_chipmunk, bare_pymunk, human_placements, load, median_ms, simulate_on_stock, timed
 from virtualtools import NoiseModel, simulate, simulate_many
-from virtualtools.experiment.executors import ProcessPool, resolve_executor
+from virtualtools.world.executors import ProcessPool, resolve_executor
 
 
 def per_placement(n: int, rounds: int = 5) -> None:

@@ -22,8 +22,8 @@ from rich.table import Table
 
 from common import human_placements, level_files
 from virtualtools import load_level
-from virtualtools.experiment.executors import ProcessPool
 from virtualtools.world.bridge import engine
+from virtualtools.world.executors import ProcessPool
 
 SPEEDS = (1, 2, 5)
 HOLDS = (0.3, 0.4, 0.6)

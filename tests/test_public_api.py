@@ -8,6 +8,7 @@ def test_public_names():
         [
             "EngineError",
             "IllegalReason",
+            "Legality",
             "Level",
             "LevelError",
             "NoiseModel",
@@ -16,10 +17,14 @@ def test_public_names():
             "VirtualToolsError",
             "__version__",
             "engine_version",
+            "check_many",
+            "check_placement",
             "is_legal",
             "load_level",
+            "reward",
             "simulate",
             "simulate_many",
+            "simulate_no_action",
         ]
     )
     for name in virtualtools.__all__:

@@ -1,7 +1,21 @@
 """virtualtools: the Virtual Tools game and the Sample, Simulate, Update model."""
 
 from .errors import EngineError, LevelError, PlacementError, VirtualToolsError
-from .world import IllegalReason, Level, NoiseModel, Outcome, is_legal, load_level, simulate, simulate_many
+from .world import (
+    IllegalReason,
+    Legality,
+    Level,
+    NoiseModel,
+    Outcome,
+    check_many,
+    check_placement,
+    is_legal,
+    load_level,
+    reward,
+    simulate,
+    simulate_many,
+    simulate_no_action,
+)
 
 __version__ = "0.1.0"
 
@@ -16,6 +30,7 @@ def engine_version() -> str:
 __all__ = [
     "EngineError",
     "IllegalReason",
+    "Legality",
     "Level",
     "LevelError",
     "NoiseModel",
@@ -24,8 +39,12 @@ __all__ = [
     "VirtualToolsError",
     "__version__",
     "engine_version",
+    "check_many",
+    "check_placement",
     "is_legal",
     "load_level",
+    "reward",
     "simulate",
     "simulate_many",
+    "simulate_no_action",
 ]

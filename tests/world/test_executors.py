@@ -7,7 +7,7 @@ import pytest
 from handmade import cup, make_level
 from virtualtools import NoiseModel
 from virtualtools import simulate_many as simulate_many_
-from virtualtools.experiment.executors import ProcessPool, resolve_executor
+from virtualtools.world.executors import ProcessPool, resolve_executor
 
 
 def simulate_many(*args, **kw):

@@ -6,23 +6,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from ..world import Level, NoiseModel, Outcome, simulate_many, simulate_no_action
-from ..world.bridge import engine
+from ..world import Level, NoiseModel, Outcome, check_many, simulate_many, simulate_no_action
 from ..world.level import PLACED
-from ..world.simulate import level_key
 
 Action = tuple[str, tuple[float, float]]
-CHUNK = 400  # placements per request: keeps replies small and progress visible
 
 
 def legal_mask(level: Level, actions: Sequence[Action]) -> list[bool]:
     """Which placements the placement rule accepts (cheap: no physics)."""
-    key, d = level_key(level)
-    out: list[bool] = []
-    for i in range(0, len(actions), CHUNK):
-        jobs = [{"tool": t, "pos": [float(x), float(y)]} for t, (x, y) in actions[i : i + CHUNK]]
-        out += [bool(r["legal"]) for r in engine().request("legal", level_key=key, level_dict=d, jobs=jobs)["results"]]
-    return out
+    return [c.legal for c in check_many(level, actions)]
 
 
 def simulate_batch(

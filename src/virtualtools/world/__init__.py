@@ -1,12 +1,12 @@
 """The game world: levels, the JS core and its bridge, simulation."""
 
-from .batch import simulate_many
+from .executors import ProcessPool, RayExecutor, Serial, resolve_executor
 from .level import GoalCondition, Level, load_level, save_level
 from .noise import NoiseModel
 from .objects import Ball, Block, Compound, Container, Goal, Poly, Segment, WorldObject
 from .outcome import IllegalReason, Legality, Outcome, Path
 from .reward import baseline_distance, reward
-from .simulate import check_placement, is_legal, simulate, simulate_no_action
+from .simulate import check_many, check_placement, is_legal, simulate, simulate_many, simulate_no_action
 
 __all__ = [
     "Ball",
@@ -22,11 +22,16 @@ __all__ = [
     "Outcome",
     "Path",
     "Poly",
+    "ProcessPool",
+    "RayExecutor",
+    "Serial",
     "Segment",
     "WorldObject",
     "baseline_distance",
     "reward",
+    "check_many",
     "check_placement",
+    "resolve_executor",
     "is_legal",
     "load_level",
     "save_level",

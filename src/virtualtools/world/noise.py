@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import asdict, dataclass, fields
 
 from ..errors import PlacementError
@@ -30,8 +32,9 @@ class NoiseModel:
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if not isinstance(v, int | float) or v < 0 or v != v:
-                raise PlacementError(f"NoiseModel.{f.name} must be a number >= 0, got {v!r}")
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (math.isfinite(v) and v >= 0):
+                raise PlacementError(f"NoiseModel.{f.name} must be a finite number >= 0, got {v!r}")
+            object.__setattr__(self, f.name, float(v))
 
     @classmethod
     def paper(cls) -> NoiseModel:

@@ -13,8 +13,8 @@ from pathlib import Path
 import pandas as pd
 
 from ..errors import LevelError, VirtualToolsError
-from .batch import simulate_many
 from .level import Level, load_level
+from .simulate import simulate_many
 
 HUMAN_COLUMNS = ("ID", "Trial", "Tool", "PosX", "PosY", "SuccessPlace")
 

@@ -30,7 +30,7 @@ def baseline_distance(level: Level, noise: NoiseModel | None = None, *, runs: in
 
 @lru_cache(maxsize=1024)
 def _baseline_cached(key: str, noise: NoiseModel | None, runs: int, seed: int, level_ref: _LevelRef) -> float:
-    from .batch import simulate_many
+    from .simulate import simulate_many
 
     level = level_ref.level
     actions = [(None, (0.0, 0.0))] * runs

@@ -82,8 +82,15 @@ function finalState(dynamic) {
   return dynamic.map((r) => [r.name, r.body.p.x, r.body.p.y, r.body.a]);
 }
 
+// The longest run a request may ask for, in world seconds (30 times the game's 20 s): a run
+// costs about a millisecond per world second, so this bounds any request's time.
+const MAX_TIME = 600;
+
 function simulate(level, toolName, pos, options) {
   const opts = Object.assign({}, DEFAULTS, options || {});
+  if (!(opts.maxTime > 0 && opts.maxTime <= MAX_TIME)) {
+    throw new Error(`maxTime must be in (0, ${MAX_TIME}] world seconds, got ${opts.maxTime}`);
+  }
   let polys = null;
   if (toolName !== null && toolName !== undefined) {
     const x = Number(pos[0]);
@@ -125,6 +132,8 @@ function simulate(level, toolName, pos, options) {
   while (loop < opts.maxTime) {
     worldStep(world.space, clock, opts.stepTime, opts.bts);
     steps++;
+    // The host's hook (the node worker checks that its parent is still alive).
+    if (opts.poll && (steps & 15) === 0) opts.poll();
     loop += opts.stepTime;
     if (frames) sample(dynamic, frames);
     const d = targetDistance(goal);
@@ -162,10 +171,17 @@ function simulate(level, toolName, pos, options) {
   return result;
 }
 
-// The loop time the original reports for a run that times out (e.g. 20.000000000000014).
+// The loop time the original reports for a run that times out (e.g. 20.000000000000014):
+// the loop's own sum, computed once per horizon (maxTime is bounded by the callers).
+const timeouts = new Map();
 function timeoutTime(opts) {
-  let t = 0;
-  while (t < opts.maxTime) t += opts.stepTime;
+  const key = `${opts.maxTime} ${opts.stepTime}`;
+  let t = timeouts.get(key);
+  if (t === undefined) {
+    t = 0;
+    while (t < opts.maxTime) t += opts.stepTime;
+    timeouts.set(key, t);
+  }
   return t;
 }
 
@@ -179,4 +195,4 @@ function bareLoop(level, toolName, pos, options) {
   return { steps: n };
 }
 
-module.exports = { simulate, bareLoop, DEFAULTS };
+module.exports = { simulate, bareLoop, DEFAULTS, MAX_TIME };

@@ -8,6 +8,19 @@ const path = require('path');
 const { StringDecoder } = require('string_decoder');
 
 const bundle = process.argv[2] || path.join(__dirname, 'dist', 'vtcore.js');
+// The Python process this worker serves. The worker exits as soon as it has died: between
+// requests stdin closes; while computing, the parent is checked every WATCH_MS (a dead parent's
+// children are reparented), so a batch never outlives the Python that asked for it.
+const parent = process.ppid;
+const WATCH_MS = 200;
+let lastWatch = Date.now();
+
+function watch() {
+  const now = Date.now();
+  if (now - lastWatch < WATCH_MS) return;
+  lastWatch = now;
+  if (process.ppid !== parent) process.exit(3);
+}
 // Evaluated in this context, not a vm context: global lookups (Math.*) through a vm context's
 // interceptors made every simulation twice as slow.
 const VT = new Function(`${fs.readFileSync(bundle, 'utf8')}\n;return VTCore;`)();
@@ -25,11 +38,11 @@ function handle(req) {
       levels.delete(req.key);
       return {};
     case 'legal':
-      return { results: req.jobs.map((j) => VT.checkPlacement(level(req.key), j.tool, Number(j.pos[0]), Number(j.pos[1]))) };
+      return { results: eachJob(req.jobs, (j) => VT.checkPlacement(level(req.key), j.tool, Number(j.pos[0]), Number(j.pos[1]))) };
     case 'describe':
       return { bodies: VT.describe(level(req.key), req.tool, req.pos) };
     case 'simulate':
-      return { results: VT.simulateMany(level(req.key), req.jobs, req.options || {}) };
+      return { results: simulateAll(level(req.key), req.jobs, Object.assign({}, req.options, { poll: watch })) };
     case 'bare': {
       const t0 = process.hrtime.bigint();
       for (const j of req.jobs) VT.bareLoop(level(req.key), j.tool, j.pos, req.options || {});
@@ -38,6 +51,23 @@ function handle(req) {
     default:
       throw new Error(`unknown op ${req.op}`);
   }
+}
+
+// Errors name the placement they came from.
+function eachJob(jobs, fn) {
+  return jobs.map((j, i) => {
+    watch();
+    try {
+      return fn(j);
+    } catch (err) {
+      const what = j.tool === null || j.tool === undefined ? 'no action' : `${j.tool} at (${j.pos})`;
+      throw new Error(`placement ${i} (${what}): ${err && err.message ? err.message : err}`);
+    }
+  });
+}
+
+function simulateAll(lvl, jobs, options) {
+  return eachJob(jobs, (j) => VT.simulateMany(lvl, [j], options)[0]);
 }
 
 function level(key) {
