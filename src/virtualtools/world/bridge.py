@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import select
 import shutil
@@ -153,8 +154,10 @@ class Engine:
                 return line
             if deadline is not None:
                 left = deadline - time.monotonic()
-                if left <= 0 or not select.select([fd], [], [], left)[0]:
+                if left <= 0:
                     raise _Deadline
+                if not select.select([fd], [], [], min(left, 3600.0))[0]:
+                    continue  # waits of any length, in pieces select can take
             chunk = os.read(fd, 1 << 20)
             if not chunk:
                 return b""
@@ -216,7 +219,7 @@ class Engine:
         ``timeout`` (wall-clock seconds for this request) raises :class:`EngineError` and
         restarts the worker when it runs out.
         """
-        if timeout is not None and not (isinstance(timeout, int | float) and timeout > 0):
+        if timeout is not None and not (isinstance(timeout, int | float) and 0 < timeout < math.inf):
             raise EngineError(f"timeout must be a positive number of seconds, got {timeout!r}")
         deadline = None if timeout is None else time.monotonic() + timeout
         with self._lock:

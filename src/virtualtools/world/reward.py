@@ -13,8 +13,10 @@ the target away.
 from __future__ import annotations
 
 import math
+import numbers
 from functools import lru_cache
 
+from ..errors import PlacementError
 from .level import Level
 from .noise import NoiseModel
 from .outcome import Outcome
@@ -23,6 +25,10 @@ from .outcome import Outcome
 def baseline_distance(level: Level, noise: NoiseModel | None = None, *, runs: int = 4, seed: int = 0) -> float:
     """d(path_no_action): deterministic, or the mean over ``runs`` seeded noisy runs. Cached per
     level content and noise setting."""
+    if noise is not None and not isinstance(noise, NoiseModel):
+        raise PlacementError(f"noise must be a NoiseModel or None, got {noise!r}")
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise PlacementError(f"runs must be a positive integer, got {runs!r}")
     key = level.content_hash()
     noise = None if noise is None or noise.is_zero else noise
     return _baseline(key, level, noise, runs if noise else 1, seed)
@@ -59,11 +65,18 @@ def reward(level: Level, outcome: Outcome, baseline: float | None = None, *, noi
     """The normalised reward of ``outcome``; ``baseline`` defaults to the cached no-action
     distance under ``noise``. An illegal placement scores 0 (it changes nothing). A level whose
     no-action run already touches the goal (baseline 0) gives 1 for success and 0 otherwise."""
+    if not isinstance(outcome, Outcome):
+        raise PlacementError(f"reward needs an Outcome, got {outcome!r}")
     if not outcome.legal:
         return 0.0
     if outcome.success:
         return 1.0
-    d0 = baseline_distance(level, noise) if baseline is None else float(baseline)
+    if baseline is None:
+        d0 = baseline_distance(level, noise)
+    elif isinstance(baseline, bool) or not isinstance(baseline, numbers.Real) or not float(baseline) >= 0:
+        raise PlacementError(f"baseline is a distance >= 0 (px), got {baseline!r}")
+    else:
+        d0 = float(baseline)
     if not math.isfinite(d0) or d0 <= 0:
         return 0.0
     return 1.0 - outcome.min_distance / d0

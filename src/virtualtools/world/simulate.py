@@ -142,6 +142,7 @@ def simulate_many(
     options = core_options(max_time, stop_early, path, final_state)
     if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, numbers.Real) or not timeout > 0):
         raise PlacementError(f"timeout must be a positive number of seconds, got {timeout!r}")
+    timeout = None if timeout is None or timeout == math.inf else float(timeout)
     if chunk_size is not None and (not isinstance(chunk_size, int) or isinstance(chunk_size, bool) or chunk_size < 1):
         raise PlacementError(f"chunk_size must be a positive integer, got {chunk_size!r}")
     if noise is not None and not noise.is_zero:
