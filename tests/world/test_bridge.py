@@ -42,3 +42,25 @@ def test_a_request_larger_than_the_workers_read_buffer_arrives_whole():
     outs = simulate_many(level, actions, max_time=0.1)
     assert len(outs) == 40_000 and all(o.legal for o in outs)
     assert outs[0] == simulate_many(level, actions[:1], max_time=0.1)[0]
+
+
+def test_a_worker_keeps_a_bounded_number_of_levels(monkeypatch):
+    import virtualtools.world.bridge as bridge
+
+    monkeypatch.setattr(bridge, "MAX_LOADED", 3)
+    eng = Engine()
+    levels = [
+        make_level(
+            {"Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 100 + i], "radius": 15}}, None
+        )
+        for i in range(6)
+    ]
+    try:
+        for lv in levels + levels[::-1]:
+            key, d = lv.engine_payload()
+            r = eng.request("simulate", key, d, jobs=[{"tool": "obj1", "pos": [100, 100]}], options={})
+            assert r["results"][0]["legal"]
+        assert len(eng._loaded) == 3
+        assert list(eng._loaded) == [lv.engine_payload()[0] for lv in levels[2::-1]]
+    finally:
+        eng.close()

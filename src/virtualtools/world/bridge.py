@@ -25,7 +25,7 @@ import shutil
 import subprocess
 import threading
 import time
-from collections import deque
+from collections import OrderedDict, deque
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +37,7 @@ BUNDLE = JS_DIR / "dist" / "vtcore.js"
 # the tests showing that the engine speed patches change no result.
 STOCK_BUNDLE = JS_DIR / "dist" / "vtcore-stock.js"
 WORKER = JS_DIR / "worker.js"
+MAX_LOADED = 256  # prepared levels a worker keeps (least recently used forgotten first)
 
 
 def node_bin_dir() -> str:
@@ -95,7 +96,7 @@ class Engine:
         self._lock = threading.Lock()
         self._proc: subprocess.Popen[bytes] | None = None
         self._buffer = b""
-        self._loaded: set[str] = set()
+        self._loaded: OrderedDict[str, None] = OrderedDict()  # least recently used first
         self._stderr: deque[str] = deque(maxlen=50)
         self._next_id = 0
         self.info: dict[str, Any] = {}
@@ -158,7 +159,7 @@ class Engine:
                     raise _Deadline
                 if not select.select([fd], [], [], min(left, 3600.0))[0]:
                     continue  # waits of any length, in pieces select can take
-            chunk = os.read(fd, 1 << 20)
+            chunk = os.read(fd, 1 << 16)  # (a 1 MiB read costs an mmap per call: 90 us)
             if not chunk:
                 return b""
             self._buffer += chunk
@@ -226,11 +227,16 @@ class Engine:
             if self._proc is None or self._proc.poll() is not None:
                 self._retire()
                 self._start()
-            if level_key is not None and level_key not in self._loaded:
+            if level_key is not None and level_key in self._loaded:
+                self._loaded.move_to_end(level_key)
+            elif level_key is not None:
                 if level_dict is None:
                     raise EngineError(f"level {level_key} is not loaded in the worker")
+                if len(self._loaded) >= MAX_LOADED:  # a sweep over generated levels stays bounded
+                    oldest, _ = self._loaded.popitem(last=False)
+                    self._call({"op": "forget", "key": oldest}, timeout, deadline)
                 self._call({"op": "load", "key": level_key, "level": level_dict}, timeout, deadline)
-                self._loaded.add(level_key)
+                self._loaded[level_key] = None
             req = {"op": op, **payload}
             if level_key is not None:
                 req["key"] = level_key
