@@ -161,7 +161,7 @@ def test_show_placement_trajectory_png_and_gif(tmp_path):
     assert (tmp_path / "t.png").read_bytes()[:4] == b"\x89PNG"
     r = run("show", LEVEL, "--tool", sol["tool"], "--at", at, "--gif", "--out", tmp_path / "t.gif")
     assert r.exit_code == 0, r.output
-    n = len(simulate(load_level(LEVEL), sol["tool"], sol["position"]).path.times)
+    n = len(simulate(load_level(LEVEL), sol["tool"], sol["position"], path=True).path.times)
     with Image.open(tmp_path / "t.gif") as im:
         assert im.format == "GIF" and 1 < im.n_frames <= n
     assert_one_line_error(run("show", LEVEL, "--tool", "obj1"), 2, "--at")
