@@ -7,6 +7,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
+import virtualtools
 from virtualtools.cli import app
 from virtualtools.levels import SUITE_DIR
 
@@ -40,7 +41,8 @@ def test_generate_show_sheet(tmp_path):
         sorted((tmp_path / "g" / "validation").glob("*.json")),
     )
     assert len(train) == 2 and len(val) == 1
-    assert json.loads(train[0].read_text())["meta"]["generator"] == "Dominoes"
+    meta = json.loads(train[0].read_text())["meta"]
+    assert meta["generator"] == "Dominoes" and meta["engine"] == virtualtools.engine_info()
     r = runner.invoke(app, ["show", str(FILES[0]), "--out", str(tmp_path / "one.png")])
     assert r.exit_code == 0, r.output
     assert (tmp_path / "one.png").read_bytes()[:4] == b"\x89PNG"
