@@ -87,8 +87,8 @@ def show(
     if gif and tool is None:
         raise typer.BadParameter("--gif animates a placement: give --tool and --at", param_hint="--gif")
     pos = parse_xy(at) if at is not None else None
-    target = writable_file(out or level.with_suffix(".gif" if gif else ".png"))
     lv = load_level(level)
+    target = writable_file(out or level.with_suffix(".gif" if gif else ".png"))
     if tool is None:
         render_level(lv, target, size=size, title=lv.name)
     else:
