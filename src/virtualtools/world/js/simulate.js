@@ -27,6 +27,7 @@ const DEFAULTS = {
   restHold: 0.6,
   recordPath: false,
   skipLegality: false,
+  legality: 'chipmunk7', // the placement rule (legality.js): 'chipmunk7' or 'exact'
 };
 
 function worldStep(space, clock, t, bts) {
@@ -89,7 +90,7 @@ function simulate(level, toolName, pos, options) {
     const x = Number(pos[0]);
     const y = Number(pos[1]);
     if (!opts.skipLegality) {
-      const legality = checkPlacement(level, toolName, x, y);
+      const legality = checkPlacement(level, toolName, x, y, opts.legality);
       if (!legality.legal) return { legal: false, reason: legality.reason, blocker: legality.object, success: false };
     }
     polys = toolPolys(level, toolName, x, y);

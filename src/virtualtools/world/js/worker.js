@@ -25,7 +25,7 @@ function handle(req) {
       levels.delete(req.key);
       return {};
     case 'legal':
-      return { results: req.jobs.map((j) => VT.checkPlacement(level(req.key), j.tool, Number(j.pos[0]), Number(j.pos[1]))) };
+      return { results: req.jobs.map((j) => VT.checkPlacement(level(req.key), j.tool, Number(j.pos[0]), Number(j.pos[1]), req.rule)) };
     case 'describe':
       return { bodies: VT.describe(level(req.key), req.tool, req.pos) };
     case 'simulate':
