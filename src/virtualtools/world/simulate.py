@@ -74,13 +74,22 @@ def simulate(
     return Outcome.from_core(reply["results"][0], with_path=path)
 
 
-def check_placement(level: Level, tool: str, position: Sequence[float]) -> Legality:
-    """The placement rule: inside the world, and touching nothing (solids, goal areas, blocks)."""
+LEGALITY_RULES = ("chipmunk7", "exact")
+
+
+def check_placement(level: Level, tool: str, position: Sequence[float], *, rule: str = "chipmunk7") -> Legality:
+    """The placement rule: inside the world, and touching nothing (solids, goal areas, blocks).
+
+    ``rule="chipmunk7"`` (the default) decides "touching" as the authors' pipeline did, with
+    Chipmunk 7's shape query (it reproduces every recorded human outcome); ``rule="exact"``
+    uses exact geometry (within 1e-6 px). See docs/engine.md.
+    """
+    if rule not in LEGALITY_RULES:
+        raise PlacementError(f"rule must be one of {list(LEGALITY_RULES)}, got {rule!r}")
     x, y = _position(position)
     key, d = level_key(level)
-    r = engine().request("legal", level_key=key, level_dict=d, jobs=[{"tool": _tool(level, tool), "pos": [x, y]}])[
-        "results"
-    ][0]
+    jobs = [{"tool": _tool(level, tool), "pos": [x, y]}]
+    r = engine().request("legal", level_key=key, level_dict=d, jobs=jobs, rule=rule)["results"][0]
     return Legality(r["legal"], IllegalReason(r["reason"]) if r["reason"] else None, r["object"])
 
 
