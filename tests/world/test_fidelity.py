@@ -21,13 +21,6 @@ def simulate_many(*args, **kw):
 
 pytestmark = [pytest.mark.fidelity, pytest.mark.slow]
 
-# The one recorded outcome the intended legality rule does not give: the tool's edge is 2 px
-# below the Blocker and on the same line as its side. The authors' Chipmunk-7 legality check
-# falsely reports contact there (collinear edges), so the record says failure; chipmunk-js and
-# exact geometry call it legal, and it succeeds at 6.3 s (the reference's js_success too).
-KNOWN_DIFFERENCE = [("Subj_85", "Prevention_B", "obj1", 455.0, 358.0)]
-
-
 @pytest.fixture(scope="module")
 def replay(tool_games):
     humans = read_humans(tool_games / "data" / "original_levels" / "humans" / "FullGameSuccessData.csv")
@@ -37,9 +30,12 @@ def replay(tool_games):
 
 def test_replay_reproduces_the_recorded_outcomes(replay):
     assert replay.total == 6547
+    # Every one, with no exception: the Chipmunk 7 placement rule also gives Prevention_B obj1
+    # at (455, 358), which exact geometry calls legal (its edge is 2 px below the Blocker and on
+    # the line of the Blocker's side) and which would succeed at 6.3 s.
     diffs = replay.disagreements()
-    assert [(d.subject, d.trial, d.tool, d.x, d.y) for d in diffs.itertuples()] == KNOWN_DIFFERENCE
-    assert replay.agreement == 6546
+    assert [(d.subject, d.trial, d.tool, d.x, d.y) for d in diffs.itertuples()] == []
+    assert replay.agreement == 6547
 
 
 def test_success_times_match_the_original_engine(replay, tool_games):
@@ -59,7 +55,10 @@ def test_success_times_match_the_original_engine(replay, tool_games):
     legal = merged[merged["eps_legal"]]
     assert (legal["engine_success"] == legal["js_success"]).all()
     won = merged[merged["js_success"] & merged["engine_success"]]
-    assert len(won) == 1270  # all 1,271 distinct successes but Gap obj1 (320, 285), which is illegal
+    # All 1,271 distinct successes of the original JS engine but two illegal placements: Gap
+    # obj1 (320, 285), which its own checker rejects too, and Prevention_B obj1 (455, 358),
+    # which only Chipmunk 7's rule rejects (the recorded outcome is a failure).
+    assert len(won) == 1269
     mine = won["engine_time"].map(lambda t: f"{t:.2f}")
     theirs = won["js_time"].map(lambda t: f"{t:.2f}")
     assert (mine == theirs).all(), won[mine != theirs][["trial", "tool", "x", "y", "engine_time", "js_time"]]

@@ -7,7 +7,7 @@ from __future__ import annotations
 import csv
 import json
 import random
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -70,7 +70,7 @@ class Oracle:
         return True
 
 
-@lru_cache(maxsize=None)
+@cache
 def oracle(path: Path) -> Oracle:
     return Oracle(path)
 
@@ -113,19 +113,19 @@ def near_contact(o: Oracle, n: int, seed: int) -> list[tuple[str, tuple[float, f
 
     out: list[tuple[str, tuple[float, float]]] = []
     while len(out) < n:
-        tool, tverts, (l, b, r, t) = rng.choice(tools)
+        tool, tverts, (left, bottom, right, top) = rng.choice(tools)
         pts = rng.choice(o.shapes)
         ox, oy = rng.choice(pts)
         tx, ty = rng.choice(tverts)
         side = rng.randrange(5)
         if side == 0:  # the tool on top of the shape, a tool vertex above a shape vertex
-            x, y = ox - tx, max(p[1] for p in pts) - b
+            x, y = ox - tx, max(p[1] for p in pts) - bottom
         elif side == 1:  # below it
-            x, y = ox - tx, min(p[1] for p in pts) - t
+            x, y = ox - tx, min(p[1] for p in pts) - top
         elif side == 2:  # to its right, a tool vertex level with a shape vertex
-            x, y = max(p[0] for p in pts) - l, oy - ty
+            x, y = max(p[0] for p in pts) - left, oy - ty
         elif side == 3:  # to its left
-            x, y = min(p[0] for p in pts) - r, oy - ty
+            x, y = min(p[0] for p in pts) - right, oy - ty
         else:  # vertex on vertex
             x, y = ox - tx, oy - ty
         x, y = x + offset(), y + offset()
