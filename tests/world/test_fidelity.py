@@ -21,6 +21,7 @@ def simulate_many(*args, **kw):
 
 pytestmark = [pytest.mark.fidelity, pytest.mark.slow]
 
+
 @pytest.fixture(scope="module")
 def replay(tool_games):
     humans = read_humans(tool_games / "data" / "original_levels" / "humans" / "FullGameSuccessData.csv")
