@@ -12,6 +12,7 @@ import pytest
 
 from handmade import cup, make_level
 from virtualtools import load_level, simulate
+from virtualtools.world import check_placement
 from virtualtools.world.bridge import bundle_path
 
 pytestmark = pytest.mark.browser
@@ -88,3 +89,26 @@ def test_twenty_reference_placements_match_to_the_bit(page, tool_games):
         got = in_browser(page, level, jobs)
         assert got == python_path(level, jobs), r
         assert got[0][1] == (r["js_success"] == "True")
+
+
+def test_the_placement_rule_is_the_same_in_the_browser(page, tool_games):
+    # Integer placements around Prevention_B's falling Blocker, where Chipmunk 7's rule reports
+    # contact across a gap along collinear edges: every verdict, reason and object as in Python.
+    level = load_level(tool_games / "levels" / "Original" / "Prevention_B.json")
+    jobs = [[t, float(x), float(y)] for t in ("obj1", "obj2") for x in range(440, 471) for y in range(340, 366)]
+    got = page.evaluate(
+        """([level, jobs]) => {
+            const L = VTCore.prepareLevel(level);
+            return jobs.map(([tool, x, y]) => {
+                const r = VTCore.checkPlacement(L, tool, x, y);
+                return [r.legal, r.reason, r.object];
+            });
+        }""",
+        [json.loads(level.to_json()), jobs],
+    )
+    want = []
+    for tool, x, y in jobs:
+        r = check_placement(level, tool, (x, y))
+        want.append([r.legal, r.reason.value if r.reason else None, r.blocker])
+    assert got == want
+    assert got[jobs.index(["obj1", 455.0, 358.0])] == [False, "overlap", "Blocker"]
