@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from handmade import make_level
 from virtualtools import load_level
 from virtualtools.world.bridge import engine
 from virtualtools.world.simulate import describe, level_key
@@ -30,8 +31,8 @@ class Oracle:
     """A level's pymunk space, built from the engine's own bodies and shapes (body positions and
     shapes in body coordinates, so pymunk computes the same world vertices), plus its blocks."""
 
-    def __init__(self, path: Path):
-        self.level = load_level(path)
+    def __init__(self, level):
+        self.level = level
         self.space = pymunk.Space()
         self.shapes: list[list[tuple[float, float]]] = []  # world vertices, to sample placements near
         for b in describe(self.level):
@@ -47,13 +48,17 @@ class Oracle:
                     pts = [(v[i], v[i + 1]) for i in range(0, len(v), 2)]
                     self.space.add(pymunk.Poly(body, pts))
                     self.shapes.append([(x + px, y + py) for x, y in pts])
+                elif s["type"] == "segment":
+                    (ax, ay), (bx, by) = s["ends"]
+                    self.space.add(pymunk.Segment(body, (ax, ay), (bx, by), s["radius"]))
+                    self.shapes.append([(ax + px, ay + py), (bx + px, by + py)])
                 else:
                     assert s["type"] == "circle", s["type"]
                     (cx, cy), r = s["center"], s["radius"]
                     self.space.add(pymunk.Circle(body, r, (cx, cy)))
                     cx, cy = cx + px, cy + py
                     self.shapes.append([(cx - r, cy), (cx + r, cy), (cx, cy - r), (cx, cy + r)])
-        raw = json.loads(path.read_text())
+        raw = json.loads(level.to_json())
         for block in (raw["world"].get("blocks") or {}).values():
             pts = [(float(x), float(y)) for x, y in block["vertices"]]
             self.space.add(pymunk.Poly(self.space.static_body, pts))
@@ -72,7 +77,7 @@ class Oracle:
 
 @cache
 def oracle(path: Path) -> Oracle:
-    return Oracle(path)
+    return Oracle(load_level(path))
 
 
 def verdicts(level, actions, rule: str = "chipmunk7", chunk: int = 5000) -> list[bool]:
@@ -168,3 +173,27 @@ def test_near_contact_placements_get_pymunks_verdict(shared_levels):
     # Placements where Chipmunk 7 and exact geometry disagree (collinear edges across a gap,
     # contacts at the 1e-6 px threshold) are in the sample, hundreds of them.
     assert artefacts > 200
+
+
+def test_segments_slopes_and_dynamic_bodies_get_pymunks_verdict():
+    # Shapes no shared level has: static and dynamic segments (capsules), a tilted static
+    # polygon, a dynamic compound-free poly and ball, a block; near-contact placements on all.
+    level = make_level(
+        {
+            "Rail": {"type": "Segment", "color": "black", "density": 0, "p1": [100, 200], "p2": [300, 260], "width": 6},
+            "Bar": {"type": "Segment", "color": "red", "density": 1, "p1": [350, 400], "p2": [500, 400], "width": 4},
+            "Ramp": {"type": "Poly", "color": "black", "density": 0, "vertices": [[380, 100], [520, 180], [540, 150]]},
+            "Box": {
+                "type": "Poly",
+                "color": "blue",
+                "density": 2,
+                "vertices": [[150, 400], [150, 440], [190, 440], [190, 400]],
+            },
+            "Ball": {"type": "Ball", "color": "red", "density": 1, "position": [250, 500], "radius": 12.5},
+        },
+        None,
+        blocks={"NoGo": {"color": "gray", "vertices": [[40, 40], [40, 80], [80, 80], [80, 40]]}},
+    )
+    o = Oracle(level)
+    actions = near_contact(o, 20000, seed=99)
+    assert mismatches(o, actions, verdicts(level, actions)) == []

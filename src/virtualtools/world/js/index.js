@@ -30,6 +30,7 @@ function describe(level, toolName, pos) {
     const out = { sensor: !!s.sensor, type: s.type, collision_type: s.collision_type, friction: s.u, elasticity: s.e };
     if (s.type === 'poly') out.verts = s.verts.slice();
     if (s.type === 'circle') out.center = [s.c.x, s.c.y], out.radius = s.r;
+    if (s.type === 'segment') out.ends = [[s.a.x, s.a.y], [s.b.x, s.b.y]], out.radius = s.r;
     return out;
   };
   return world.records.map((r) => ({
