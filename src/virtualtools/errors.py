@@ -13,6 +13,7 @@ class LevelError(VirtualToolsError, ValueError):
     def __init__(self, message: str, *, path: str | None = None, field: str | None = None):
         self.path = path
         self.field = field
+        self.reason = message  # the message without the file and field in front
         where = f"{path}: " if path else ""
         at = f"{field}: " if field else ""
         super().__init__(f"{where}{at}{message}")

@@ -50,9 +50,10 @@ def test_numbers_written_as_strings_are_read_and_written_back():
     assert back["world"]["objects"]["Ball"] == d
     assert back["world"]["gcond"]["duration"] == "3"
     # An edit is written as a number; untouched fields keep their form.
-    ball.radius = 12.5
-    back = level.to_dict()["world"]["objects"]["Ball"]
+    edited = level.with_object("Ball", ball.replace(radius=12.5))
+    back = edited.to_dict()["world"]["objects"]["Ball"]
     assert back["radius"] == 12.5 and back["density"] == "1" and back["name"] == "x"
+    assert level.objects["Ball"].radius == 15.0, "the original level is unchanged"
 
 
 def test_new_levels_serialise_in_the_original_shape():
@@ -67,8 +68,8 @@ def test_new_levels_serialise_in_the_original_shape():
         },
         None,
     )
-    level.objects["Peg"] = Poly(
-        name="Peg", color="black", density=0, vertices=((0.0, 0.0), (0.0, 5.0), (5.0, 5.0), (5.0, 0.0))
+    level = level.with_object(
+        "Peg", Poly(name="Peg", color="black", density=0, vertices=[[0, 0], [0, 5], [5, 5], [5, 0]])
     )
     again = Level.from_dict(json.loads(level.to_json()))
     assert again.objects["Peg"].vertices == ((0.0, 0.0), (0.0, 5.0), (5.0, 5.0), (5.0, 0.0))
@@ -82,9 +83,9 @@ def test_new_levels_serialise_in_the_original_shape():
 
 
 def test_unknown_top_level_keys_are_kept():
-    level = make_level({}, None)
-    level.extra["meta"] = {"concept": "test"}
+    level = make_level({}, None).with_meta({"concept": "test"})
     assert Level.from_dict(level.to_dict()).extra == {"meta": {"concept": "test"}}
+    assert level.meta == {"concept": "test"}
 
 
 @pytest.mark.parametrize(
@@ -132,17 +133,16 @@ def test_not_json_and_missing_file(tmp_path):
         load_level(tmp_path / "nothing.json")
 
 
-def test_edits_after_a_simulation_are_seen_by_the_next_one():
+def test_edited_levels_are_new_levels_that_simulate_as_edited():
     from virtualtools import simulate
 
     level = make_level(
         {"Ball": {"type": "Ball", "color": "red", "density": 1, "position": [300, 300], "radius": 15}}, None
     )
     first = simulate(level, "obj1", (100, 100), path=False).final_state["Ball"]
-    level.objects["Ball"].position = (200.0, 300.0)
-    moved = simulate(level, "obj1", (100, 100), path=False).final_state["Ball"]
-    assert moved[0] != first[0]
-    level.objects["Ball2"] = type(level.objects["Ball"])(
-        name="Ball2", color="red", density=1, position=(400.0, 300.0), radius=10.0
-    )
-    assert "Ball2" in simulate(level, "obj1", (100, 100), path=False).final_state
+    moved = level.with_object("Ball", level.objects["Ball"].replace(position=(200.0, 300.0)))
+    assert simulate(moved, "obj1", (100, 100), path=False).final_state["Ball"][0] != first[0]
+    assert simulate(level, "obj1", (100, 100), path=False).final_state["Ball"] == first
+    more = moved.with_object("Ball2", Ball(name="Ball2", color="red", density=1, position=(400, 300), radius=10))
+    assert "Ball2" in simulate(more, "obj1", (100, 100), path=False).final_state
+    assert "Ball2" not in simulate(more.without_object("Ball2"), "obj1", (100, 100), path=False).final_state

@@ -22,7 +22,7 @@ ALL_DESIGNS = [*DESIGNS, *CONCEPT_DESIGNS]
 
 
 def _write(level: Level, name: str) -> None:
-    level.extra["meta"]["subconcepts"] = subconcepts(name)
+    level = level.with_meta({**level.meta, "subconcepts": subconcepts(name)})
     (SUITE_DIR / f"{name}.json").write_text(json.dumps(level.to_dict(), indent=1) + "\n")
 
 
@@ -33,13 +33,13 @@ def noise_only(names: list[str]) -> int:
             continue
         level = Level.from_dict(json.loads(path.read_text()), name=path.stem)
         try:
-            level.extra["meta"] = recertify_noise(level, level.extra["meta"], executor=2)
+            level = level.with_meta(recertify_noise(level, level.meta, executor=2))
         except DegenerateLevel as e:
             print(f"{path.stem}: REJECTED {e}", flush=True)
             bad += 1
             continue
         _write(level, path.stem)
-        m = level.extra["meta"]
+        m = level.meta
         print(f"{path.stem}: noisy {m['noisy_success']} fragile {m['fragile_solutions']}", flush=True)
     return 1 if bad else 0
 
@@ -58,7 +58,7 @@ def main(names: list[str]) -> int:
             print(f"{d.name}: REJECTED {e}", flush=True)
             bad += 1
             continue
-        level.extra["meta"] = meta
+        level = level.with_meta(meta)
         _write(level, d.name)
         print(
             f"{d.name}: easiest {easiest_rate(meta):.3f} rates {meta['guessing_rate']} noisy {meta['noisy_success']}",

@@ -1,7 +1,7 @@
 """The game world: levels, the JS core and its bridge, simulation."""
 
 from .batch import simulate_many
-from .level import GoalCondition, Level, load_level, save_level
+from .level import PLACED, GoalCondition, Level, World, load_level, save_level
 from .noise import NoiseModel
 from .objects import Ball, Block, Compound, Container, Goal, Poly, Segment, WorldObject
 from .outcome import IllegalReason, Legality, Outcome, Path
@@ -20,9 +20,11 @@ __all__ = [
     "Level",
     "NoiseModel",
     "Outcome",
+    "PLACED",
     "Path",
     "Poly",
     "Segment",
+    "World",
     "WorldObject",
     "baseline_distance",
     "reward",

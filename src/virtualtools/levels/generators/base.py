@@ -96,7 +96,7 @@ class Template:
             except DegenerateLevel as e:
                 rejections[e.reason] += 1
                 continue
-            level.extra["meta"] = {
+            meta = {
                 "generator": self.name,
                 "version": self.version,
                 "seed": int(seed),
@@ -106,6 +106,5 @@ class Template:
                 "params": {k: round(v, 3) for k, v in params.items()},
                 "concept": self.concept,
             }
-            level.name = f"{self.name}_{seed}"
-            return level
+            return level.with_meta(meta).replace(name=f"{self.name}_{seed}")
         raise GenerationFailed(self.name, seed, rejections)
