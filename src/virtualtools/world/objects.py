@@ -236,7 +236,7 @@ class Container(WorldObject):
             problem = simple_convex_problem(quad)
             if problem:
                 raise LevelError(
-                    f"the wall from point {i} to point {i + 1} (width {self.width:g}) is not a convex quad: it {problem}",
+                    f"the wall from point {i} to point {i + 1} (width {self.width:g}) is not convex: it {problem}",
                     field="points",
                 )
 
