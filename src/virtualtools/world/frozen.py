@@ -54,6 +54,9 @@ class FrozenList(tuple):
 
     __hash__ = tuple.__hash__
 
+    def __repr__(self) -> str:  # shown in error messages as the file has it
+        return repr(list(self))
+
 
 def freeze(v: Any) -> Any:
     """A deep read-only copy of a JSON value (already frozen containers are kept as they are)."""
