@@ -229,7 +229,7 @@ def test_every_error_in_code_names_the_field():
         level.without_object("Ball")
     with pytest.raises(LevelError, match="world.objects.PLACED"):
         level.with_object("PLACED", level.objects["Box"])
-    with pytest.raises(LevelError, match="radius: expected a positive number"):
+    with pytest.raises(LevelError, match="radius: expected a positive number of px"):
         level.objects["Ball"].replace(radius=-1)
     with pytest.raises(LevelError, match="vertices: polygon is not convex"):
         Poly(name="P", density=1, vertices=PENTAGRAM)
@@ -312,3 +312,14 @@ def test_records_built_in_code_are_normalised_and_checked():
     assert ball.position == (10.0, 20.0)
     with pytest.raises(LevelError, match="position"):
         Ball(name="B", position=[1, 2, 3], radius=5)
+
+
+def test_dynamic_bodies_always_have_a_positive_mass_and_moment(tmp_path):
+    # A zero-length dynamic segment used to end in chipmunk's "Moment of Inertia must be positive".
+    seg = {"type": "Segment", "density": 1, "p1": [300, 300], "p2": [300, 300], "width": 4}
+    refused(tmp_path, lambda d: objects(d).update(S=seg), "world.objects.S", "ends at least")
+    refused(tmp_path, lambda d: objects(d)["Ball"].update(radius=1e-300), "world.objects.Ball.radius", "[0.001")
+    tiny = [[0, 0], [0, 1e-100], [1e-100, 1e-100], [1e-100, 0]]
+    refused(tmp_path, lambda d: objects(d)["Box"].update(vertices=tiny), "world.objects.Box.vertices", "MIN_AREA")
+    static = Level.from_dict(base()).with_object("S", {**seg, "density": 0})
+    assert simulate_no_action(static, max_time=1).legal

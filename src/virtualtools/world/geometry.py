@@ -8,6 +8,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from .limits import MIN_AREA
+
 Vec = tuple[float, float]
 
 
@@ -39,8 +41,8 @@ def simple_convex_problem(poly: Sequence[Vec]) -> str | None:
         if cross == 0 and dot < 0:
             return f"doubles back at vertex {(i + 1) % n}"
         turning += math.atan2(cross, dot)
-    if signed_area(poly) <= 0:
-        return "has no area"
+    if signed_area(poly) < MIN_AREA:
+        return f"has no area (less than {MIN_AREA:g} px², limits.MIN_AREA)"
     if abs(turning + 2 * math.pi) > 1e-6:
         return f"winds around {abs(turning) / (2 * math.pi):.0f} times (self-intersecting)"
     return None

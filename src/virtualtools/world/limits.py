@@ -10,7 +10,9 @@ meant, or that chipmunk-js would turn into an assertion, a hang or NaN:
 * object and block coordinates (vertices, points, positions, segment ends) lie within one
   world size of the world on every side: x in [-w, 2w], y in [-h, 2h];
 * tool vertices (relative to the placement point) lie within max(w, h) of it;
-* radii and widths are > 0 and at most max(w, h);
+* radii and widths are in [MIN_SIZE, max(w, h)]; a dynamic Segment's ends are at least
+  MIN_SIZE apart; every polygon has an area of at least MIN_AREA px² (so that every dynamic
+  body has a positive mass and moment, which chipmunk-js asserts);
 * ``density`` is 0 (static) or in [MIN_DENSITY, MAX_DENSITY]; ``friction`` in [0, MAX_FRICTION];
   ``elasticity`` in [0, MAX_ELASTICITY] (above 1 a bounce adds energy and runs diverge);
 * an initial ``velocity`` has a magnitude of at most MAX_SPEED px/s;
@@ -22,6 +24,8 @@ meant, or that chipmunk-js would turn into an assertion, a hang or NaN:
 from __future__ import annotations
 
 MIN_DIM = 1.0
+MIN_SIZE = 1e-3
+MIN_AREA = 1e-6
 MAX_DIM = 10_000.0
 MIN_DENSITY = 1e-4
 MAX_DENSITY = 1e4

@@ -37,7 +37,7 @@ from .fields import (
 )
 from .frozen import FrozenList, freeze, thaw
 from .geometry import container_walls, simple_convex_problem
-from .limits import MAX_DIM, MAX_ELASTICITY, MAX_FRICTION, MAX_SPEED
+from .limits import MAX_DIM, MAX_ELASTICITY, MAX_FRICTION, MAX_SPEED, MIN_SIZE
 
 Color = Any  # a CSS name or an [r, g, b(, a)] list, kept exactly as written
 
@@ -67,8 +67,8 @@ def _velocity(v: Any, ctx: Ctx) -> Vec:
 
 def _length(v: Any, ctx: Ctx) -> float:
     x = number(v, ctx)
-    if not 0 < x <= MAX_DIM:
-        raise ctx.error(f"expected a positive number of px, at most {MAX_DIM:g}, got {x:g}")
+    if not MIN_SIZE <= x <= MAX_DIM:
+        raise ctx.error(f"expected a positive number of px in [{MIN_SIZE:g}, {MAX_DIM:g}], got {x:g}")
     return x
 
 

@@ -2,6 +2,7 @@
 
 * names: no object or block is named ``PLACED`` (the placed tool's name); block names differ
   from object names; ``toolNames`` lists each tool exactly once;
+* a dynamic Segment has two distinct ends (else chipmunk-js asserts on its zero moment);
 * ranges against ``world.dims`` (:mod:`virtualtools.world.limits`): object and block
   coordinates within one world size of the world, radii and widths at most max(w, h), tool
   vertices within max(w, h) of the placement point;
@@ -14,11 +15,13 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 from .fields import Ctx
 from .goal import PLACED
-from .objects import Container, Goal
+from .limits import MIN_SIZE
+from .objects import Container, Goal, Segment
 
 if TYPE_CHECKING:
     from .level import Level
@@ -45,6 +48,12 @@ def check_level(level: Level, top: Ctx) -> None:
         raise objs.error(
             "expected at least one static object, goal or block: the engine cannot step a world without one"
         )
+    for n, o in level.objects.items():
+        if isinstance(o, Segment) and o.is_dynamic(density) and math.dist(o.p1, o.p2) < MIN_SIZE:
+            raise objs.at(n).error(
+                f"a dynamic Segment needs ends at least {MIN_SIZE:g} px apart (its moment would be 0), got {list(o.p1)}"
+                f" and {list(o.p2)}"
+            )
     if level.gcond is not None:
         _check_goal(level, top.at("world").at("gcond"))
 
