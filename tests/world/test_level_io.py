@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -19,6 +20,17 @@ def test_every_shared_level_round_trips_exactly(shared_levels, tmp_path):
         out = tmp_path / f.name
         save_level(level, out)
         assert out.read_text() == f.read_text(), f"{f.name} is not byte-identical after a round trip"
+
+
+def test_every_suite_level_round_trips_exactly(tmp_path):
+    suite = sorted((Path(__file__).parents[2] / "src" / "virtualtools" / "levels" / "suite").glob("*.json"))
+    assert len(suite) >= 30
+    for f in suite:
+        level = load_level(f)
+        out = tmp_path / f.name
+        save_level(level, out)
+        assert out.read_bytes() == f.read_bytes(), f"{f.name} is not byte-identical after a round trip"
+        assert level.replace(name="x").to_json() == f.read_text(), "an edit elsewhere keeps the layout"
 
 
 def test_quirks_are_kept(tool_games):

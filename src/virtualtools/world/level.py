@@ -74,7 +74,11 @@ class Level:
         top = Ctx(self.source, "")
         set_ = object.__setattr__
         set_(self, "objects", _records(self.objects, top.at("world").at("objects"), WorldObject, parse_object))
-        set_(self, "blocks", _records(self.blocks or {}, top.at("world").at("blocks"), Block, Block.parse))
+        set_(
+            self,
+            "blocks",
+            _records({} if self.blocks is None else self.blocks, top.at("world").at("blocks"), Block, Block.parse),
+        )
         tools = mapping(self.tools, top.at("tools"))
         set_(
             self,
