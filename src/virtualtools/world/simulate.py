@@ -228,9 +228,8 @@ def check_many(
     out: list[Legality] = []
     try:
         for i in range(0, len(jobs), 4 * MAX_CHUNK):
-            reply = engine().request(
-                "legal", level_key=key, level_dict=d, jobs=jobs[i : i + 4 * MAX_CHUNK], timeout=timeout
-            )
+            batch = jobs[i : i + 4 * MAX_CHUNK]
+            reply = engine().request("legal", key, d, jobs=batch, rule=rule, timeout=timeout)
             out += [
                 Legality(r["legal"], IllegalReason(r["reason"]) if r["reason"] else None, r["object"])
                 for r in reply["results"]
