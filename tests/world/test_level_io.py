@@ -20,6 +20,8 @@ def test_every_shared_level_round_trips_exactly(shared_levels, tmp_path):
         out = tmp_path / f.name
         save_level(level, out)
         assert out.read_text() == f.read_text(), f"{f.name} is not byte-identical after a round trip"
+        # Written from the parsed level, not the kept text: the writer alone reproduces the file.
+        assert level.replace(name="x").to_json() == f.read_text(), f.name
 
 
 def test_every_suite_level_round_trips_exactly(tmp_path):
@@ -158,3 +160,16 @@ def test_edited_levels_are_new_levels_that_simulate_as_edited():
     more = moved.with_object("Ball2", Ball(name="Ball2", color="red", density=1, position=(400, 300), radius=10))
     assert "Ball2" in simulate(more, "obj1", (100, 100), path=False).final_state
     assert "Ball2" not in simulate(more.without_object("Ball2"), "obj1", (100, 100), path=False).final_state
+
+
+def test_a_hand_laid_out_file_round_trips_byte_for_byte(tmp_path):
+    src = Path(__file__).parents[2] / "docs" / "examples" / "drop.json"
+    level = load_level(src)
+    save_level(level, tmp_path / "out.json")
+    assert (tmp_path / "out.json").read_bytes() == src.read_bytes()
+    edited = level.with_object("Ball", level.objects["Ball"].replace(radius=14))
+    assert load_level_text(edited.to_json())["world"]["objects"]["Ball"]["radius"] == 14
+
+
+def load_level_text(text: str) -> dict:
+    return json.loads(text)

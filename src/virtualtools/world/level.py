@@ -165,6 +165,11 @@ class Level:
         return thaw(out)
 
     def to_json(self) -> str:
+        """The level as JSON text: a level loaded from a file and not edited is its file's text,
+        byte for byte; otherwise it is written in the layout of the file it came from."""
+        text = self.__dict__.get("_source_text")
+        if text is not None:
+            return text
         f = self.text_format
         return json.dumps(self.to_dict(), indent=f.indent, separators=f.separators, ensure_ascii=f.ensure_ascii) + f.end
 
@@ -370,6 +375,8 @@ def load_level(path: str | Path) -> Level:
         raise LevelError(f"not valid JSON: {e}", path=str(p)) from None
     level = Level.from_dict(parsed, source=str(p), name=p.stem)
     object.__setattr__(level, "text_format", _text_format(text))  # part of building it
+    # An edit builds a new Level without it, so only the unedited level writes the file back.
+    object.__setattr__(level, "_source_text", text)
     return level
 
 
