@@ -143,7 +143,7 @@ def test_check_prints_validity_no_action_and_guessing_rates():
     assert rec["valid"] and rec["no_action"]["success"] is False
     assert rec["engine"] == virtualtools.engine_info()
     # The stored 20-px grid hits that lie on the 60-px grid (same offset) are the successes.
-    meta = load_level(LEVEL).extra["meta"]
+    meta = load_level(LEVEL).meta
     coarse = set(grid(60))
     for tool, g in rec["guessing"].items():
         assert g["successes"] == sum(tuple(p) in coarse for p in meta["guessing_hits"][tool])
@@ -154,7 +154,7 @@ def test_check_prints_validity_no_action_and_guessing_rates():
 
 
 def test_show_placement_trajectory_png_and_gif(tmp_path):
-    sol = load_level(LEVEL).extra["meta"]["solutions"][0]
+    sol = load_level(LEVEL).meta["solutions"][0]
     at = "{},{}".format(*sol["position"])
     r = run("show", LEVEL, "--tool", sol["tool"], "--at", at, "--out", tmp_path / "t.png")
     assert r.exit_code == 0, r.output
@@ -181,7 +181,7 @@ def test_levels_takes_a_file_or_a_folder_and_explains_its_columns(bad_level):
 
 
 def test_replay_humans_json_carries_the_engine(tmp_path):
-    meta = load_level(LEVEL).extra["meta"]
+    meta = load_level(LEVEL).meta
     sol, fail = meta["solutions"][0], meta["failures"][0]
     csv = tmp_path / "humans.csv"
     csv.write_text(

@@ -28,7 +28,7 @@ def test_engine_info_names_package_chipmunk_and_bundle():
 
 def test_generated_levels_carry_the_engine():
     level = get("Basic").generate(0)
-    assert level.extra["meta"]["engine"] == virtualtools.engine_info()
+    assert level.meta["engine"] == virtualtools.engine_info()
 
 
 def test_certified_meta_carries_the_engine(monkeypatch):

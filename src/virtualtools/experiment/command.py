@@ -32,7 +32,7 @@ def demo(
     with progress("simulating", len(files)) as advance:
         for f in files:
             level = load_level(f)
-            meta = level.extra.get("meta", {})
+            meta = level.meta
             sols, fails = meta.get("solutions", [])[:1], meta.get("failures", [])[:1]
             cases = [(p, True) for p in sols] + [(p, False) for p in fails]
             for i, (p, want) in enumerate(cases):

@@ -124,7 +124,7 @@ def sheet(
 
 def _title(level) -> str:
     """The level's name, with its filter rate (generated) or easiest guessing rate (suite)."""
-    meta = level.extra.get("meta") or {}
+    meta = level.meta
     if "filter_rate" in meta:
         return f"{level.name}: {meta['filter_rate']:.2f}"
     if meta.get("guessing_rate"):

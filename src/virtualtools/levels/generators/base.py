@@ -97,7 +97,7 @@ class Template:
             except DegenerateLevel as e:
                 rejections[e.reason] += 1
                 continue
-            level.extra["meta"] = {
+            meta = {
                 "generator": self.name,
                 "version": self.version,
                 "seed": int(seed),
@@ -108,6 +108,5 @@ class Template:
                 "concept": self.concept,
                 "engine": engine_info(),
             }
-            level.name = f"{self.name}_{seed}"
-            return level
+            return level.with_meta(meta).replace(name=f"{self.name}_{seed}")
         raise GenerationFailed(self.name, seed, rejections)
