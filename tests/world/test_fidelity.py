@@ -41,7 +41,7 @@ def test_replay_reproduces_the_recorded_outcomes(replay):
 
 def test_success_times_match_the_original_engine(replay, tool_games):
     # One human row is logged twice (Subj_33, Shafts_B); compare each distinct record once.
-    ref = pd.read_csv(tool_games / "reference" / "replay_reference.csv").drop_duplicates(
+    ref = pd.read_csv(tool_games / "reference" / "replay_reference.csv", float_precision="round_trip").drop_duplicates(
         ["subject", "human_trial", "attempt"]
     )
     rows = replay.rows.drop_duplicates(["subject", "trial", "attempt"])

@@ -27,7 +27,10 @@ def read_humans(path: str | Path) -> pd.DataFrame:
     """
     p = Path(path)
     try:
-        df = pd.read_csv(p)
+        # round_trip: every position parsed to the double Python's float() gives. pandas 2's
+        # default parser is off by an ulp on some of them (114 in FullGameSuccessData.csv), and
+        # a placement at contact can turn on that ulp.
+        df = pd.read_csv(p, float_precision="round_trip")
     except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as e:
         raise HumanDataError(f"{p}: cannot read the human data: {e}") from None
     missing = [c for c in HUMAN_COLUMNS if c not in df.columns]
