@@ -11,6 +11,7 @@ import pytest
 
 from virtualtools import load_level
 from virtualtools import simulate_many as simulate_many_
+from virtualtools.experiment.humans import EXACT_FLOATS
 from virtualtools.experiment.replay import LAUNCH_SWAP, read_humans, replay_humans
 
 
@@ -41,7 +42,7 @@ def test_replay_reproduces_the_recorded_outcomes(replay):
 
 def test_success_times_match_the_original_engine(replay, tool_games):
     # One human row is logged twice (Subj_33, Shafts_B); compare each distinct record once.
-    ref = pd.read_csv(tool_games / "reference" / "replay_reference.csv", float_precision="round_trip").drop_duplicates(
+    ref = pd.read_csv(tool_games / "reference" / "replay_reference.csv", **EXACT_FLOATS).drop_duplicates(
         ["subject", "human_trial", "attempt"]
     )
     rows = replay.rows.drop_duplicates(["subject", "trial", "attempt"])

@@ -14,6 +14,11 @@ from ..errors import VirtualToolsError
 
 HUMAN_COLUMNS = ("ID", "Trial", "Tool", "PosX", "PosY", "SuccessPlace")
 
+# Every position parsed to the double Python's float() gives: pandas 2's default parser is off by
+# an ulp on some (114 in FullGameSuccessData.csv; a placement at contact can turn on that ulp).
+# pandas 3 parses exactly by default and deprecates the option.
+EXACT_FLOATS = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
+
 
 class HumanDataError(VirtualToolsError, ValueError):
     """A human data file cannot be read or lacks a column; the message names the file."""
@@ -27,10 +32,7 @@ def read_humans(path: str | Path) -> pd.DataFrame:
     """
     p = Path(path)
     try:
-        # round_trip: every position parsed to the double Python's float() gives. pandas 2's
-        # default parser is off by an ulp on some of them (114 in FullGameSuccessData.csv), and
-        # a placement at contact can turn on that ulp.
-        df = pd.read_csv(p, float_precision="round_trip")
+        df = pd.read_csv(p, **EXACT_FLOATS)
     except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as e:
         raise HumanDataError(f"{p}: cannot read the human data: {e}") from None
     missing = [c for c in HUMAN_COLUMNS if c not in df.columns]
