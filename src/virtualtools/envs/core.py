@@ -114,7 +114,8 @@ class ToolsEnv(gym.Env):
         level: a :class:`Level`, a bundled level's name (``"Bridge_A"``) or a level file.
         level_path: a level file (instead of ``level``).
         template: a generator template's name (instead of a level): each reset draws an
-            instance from ``np_random``, so ``reset(seed=s)`` always gives the same one.
+            instance seed from ``np_random``, so ``reset(seed=s)`` always gives the same
+            instance; ``reset(options={"instance_seed": k})`` plays instance k.
         max_attempts: legal placements per episode before truncation.
         max_illegal: illegal placements in a row that truncate the episode.
         history: attempts kept in the observation (0: no history keys).
@@ -202,7 +203,7 @@ class ToolsEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         if self.template is not None:
-            self._draw_instance()
+            self._draw_instance((options or {}).get("instance_seed"))
         self._clear()
         if self.trajectory_summary:
             self._trajectory = self._trajectory_now(None)
@@ -214,9 +215,17 @@ class ToolsEnv(gym.Env):
             self.render()
         return self._observation(), info
 
-    def _draw_instance(self) -> None:
+    def _draw_instance(self, chosen: Any = None) -> None:
         from ..levels.generators import GenerationFailed
 
+        if chosen is not None:
+            if isinstance(chosen, bool) or not isinstance(chosen, int | np.integer) or chosen < 0:
+                raise EnvError(f"options['instance_seed'] is a non-negative integer, got {chosen!r}")
+            self.view, self.instance_seed = (
+                LevelView(levels.generated(self.template, int(chosen)), **self._sizes),
+                int(chosen),
+            )
+            return
         for _ in range(levels.MAX_GENERATION_TRIES):
             s = int(self.np_random.integers(2**31))
             try:

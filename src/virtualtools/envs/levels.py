@@ -4,6 +4,9 @@ an instance of a generator template drawn from a seed."""
 from __future__ import annotations
 
 import difflib
+import hashlib
+import json
+import os
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -61,10 +64,30 @@ def resolve(level: Any = None, level_path: str | Path | None = None) -> Level:
 
 @lru_cache(maxsize=64)
 def generated(template: str, seed: int) -> Level:
-    """The instance of ``template`` for ``seed`` (deterministic; cached, generation costs ~1 s)."""
+    """The instance of ``template`` for ``seed``: deterministic, and costly (the paper's filter
+    simulates 100+ placements per draw, 0.3 s to 10 s), so kept in memory and on disk under
+    ``cache_dir()/generated``, keyed by the template's version and the engine."""
+    from .. import engine_version
     from ..levels import generators  # the generators import the level builders: only when used
+    from .cache import cache_dir
 
-    return generators.get(template).generate(seed)
+    tpl = generators.get(template)
+    engine = hashlib.sha256(engine_version().encode()).hexdigest()[:12]
+    path = cache_dir() / "generated" / f"{tpl.name}-v{tpl.version}-s{seed}-{engine}.json"
+    name = f"{tpl.name}_{seed}"
+    try:
+        return Level.from_dict(json.loads(path.read_text()), source=str(path), name=name)
+    except (OSError, ValueError):  # absent or unreadable (LevelError is a ValueError): generate
+        pass
+    level = tpl.generate(seed)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(level.to_json())
+        os.replace(tmp, path)  # readers never see half a file
+    except OSError:
+        pass  # a read-only cache only costs time
+    return level
 
 
 def template_names() -> list[str]:

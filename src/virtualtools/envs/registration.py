@@ -6,6 +6,9 @@
 * ``VirtualTools/Level-v0``: a user's level file, ``gymnasium.make("VirtualTools/Level-v0",
   level_path="my.json", mode="attempts" | "place")``.
 
+``gymnasium.make_vec`` of a Place id gives the native batched :class:`ToolsPlacementVecEnv`
+unless ``vectorization_mode`` says "sync" or "async".
+
 Versioning rule: an id's ``-vN`` is bumped whenever what an agent sees or how it is scored
 changes for that id -- its level file (or a template's version), a game or environment rule
 (legality, success, reward, observation layout, attempt limits) or an evaluation split it
@@ -23,6 +26,7 @@ NAMESPACE = "VirtualTools"
 # Current version per id stem ("<Level>-Place", "Gen-<Template>-Attempts", "Level"); absent means 0.
 VERSIONS: dict[str, int] = {}
 ENTRY = "virtualtools.envs.core"
+VECTOR = "virtualtools.envs.vector:ToolsPlacementVecEnv"
 
 
 def env_id(stem: str) -> str:
@@ -47,13 +51,14 @@ def all_ids() -> list[str]:
 def register_envs() -> None:
     """Register every id (again harmlessly: an id already registered is left as it is)."""
     registry = gym.envs.registration.registry
-    specs: list[tuple[str, str, dict]] = []
+    specs: list[tuple[str, str, dict, str | None]] = []
     for name in levels.suite_names():
-        specs.append((env_id(f"{name}-Place"), f"{ENTRY}:ToolsPlacementEnv", {"level": name}))
-        specs.append((env_id(f"{name}-Attempts"), f"{ENTRY}:ToolsAttemptsEnv", {"level": name}))
+        # make_vec(id, num_envs) of a Place id defaults to the native batched env.
+        specs.append((env_id(f"{name}-Place"), f"{ENTRY}:ToolsPlacementEnv", {"level": name}, VECTOR))
+        specs.append((env_id(f"{name}-Attempts"), f"{ENTRY}:ToolsAttemptsEnv", {"level": name}, None))
     for t in levels.template_names():
-        specs.append((env_id(f"Gen-{t}-Attempts"), f"{ENTRY}:ToolsAttemptsEnv", {"template": t}))
-    specs.append((env_id("Level"), f"{ENTRY}:make_level_env", {}))
-    for env_name, entry, kwargs in specs:
+        specs.append((env_id(f"Gen-{t}-Attempts"), f"{ENTRY}:ToolsAttemptsEnv", {"template": t}, None))
+    specs.append((env_id("Level"), f"{ENTRY}:make_level_env", {}, None))
+    for env_name, entry, kwargs, vector in specs:
         if env_name not in registry:
-            gym.register(id=env_name, entry_point=entry, kwargs=kwargs)
+            gym.register(id=env_name, entry_point=entry, kwargs=kwargs, vector_entry_point=vector)
