@@ -66,9 +66,18 @@ def test_every_generator_id_resets_and_steps(env_id):
     assert env.observation_space.contains(obs) and isinstance(info["legal"], bool)
 
 
-@pytest.mark.slow
 def test_check_env_passes_for_a_generator_id():
     checked(gym.make("VirtualTools/Gen-Delivery-Attempts-v0"))
+
+
+@pytest.mark.parametrize("env_id", ["VirtualTools/Bridge_A-Place-v0", "VirtualTools/Bridge_A-Attempts-v0"])
+def test_check_env_passes_with_noise_and_every_option(env_id):
+    import virtualtools as vt
+
+    options = {"reward": "distance", "trajectory_summary": True, "info_paths": True, "image_size": 64}
+    env = gym.make(env_id, noise=vt.NoiseModel.paper(), max_objects=16, **options)
+    checked(env)
+    assert env.observation_space["image"].shape == (64, 64, 3)
 
 
 def test_a_seeded_reset_draws_the_same_generated_instance():

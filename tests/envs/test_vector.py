@@ -51,8 +51,11 @@ def gone(pid: int, within: float = 10.0) -> bool:
 
 
 @pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads child processes from /proc")
-def test_async_make_vec_steps_and_shuts_its_subprocesses_down():
-    envs = gym.make_vec("VirtualTools/Bridge_A-Place-v0", num_envs=2, vectorization_mode="async")
+@pytest.mark.parametrize("context", ["fork", "spawn"])
+def test_async_make_vec_steps_and_shuts_its_subprocesses_down(context):
+    envs = gym.make_vec(
+        "VirtualTools/Bridge_A-Place-v0", num_envs=2, vectorization_mode="async", vector_kwargs={"context": context}
+    )
     obs, _ = envs.reset(seed=0)
     assert obs["image"].shape == (2, 90, 90, 3)
     _, r, term, trunc, info = envs.step(batch(SOLVE, FAIL))

@@ -5,11 +5,12 @@
 """
 
 from .cache import ActionCache, action_cache, cache_dir
-from .core import EnvError, ToolsAttemptsEnv, ToolsEnv, ToolsPlacementEnv, action_space, make_level_env
+from .core import ToolsAttemptsEnv, ToolsEnv, ToolsPlacementEnv, make_level_env
 from .features import FEATURES, HISTORY_FEATURES, TRAJECTORY_FEATURES, TooManyObjects
 from .levels import UnknownLevel, suite_names, template_names
 from .registration import all_ids, env_id, generator_ids, level_ids, register_envs
 from .vector import ToolsPlacementVecEnv
+from .view import EnvError, action_space
 from .wrappers import DiscreteAction, MultiDiscreteAction, NormalizedBoxAction
 
 register_envs()

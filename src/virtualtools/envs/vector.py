@@ -18,7 +18,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array, iterate
 
 from ..world.simulate import simulate_many
-from .core import EnvError, ToolsPlacementEnv
+from .core import ToolsPlacementEnv
+from .view import EnvError
 
 
 class ToolsPlacementVecEnv(VectorEnv):
