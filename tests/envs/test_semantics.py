@@ -120,24 +120,34 @@ def test_seeded_noisy_episodes_repeat_and_different_seeds_differ():
     assert run(7) != run(8)
 
 
-def test_pickled_envs_give_the_same_observations_and_steps(failures):
-    fail = failures["Bridge_A"][0]
-    for env in [
-        gym.make("VirtualTools/Bridge_A-Attempts-v0"),
-        vte.DiscreteAction(gym.make("VirtualTools/Bridge_A-Place-v0")),
-        ToolsAttemptsEnv("Bridge_A", trajectory_summary=True, render_mode="rgb_array"),
-    ]:
-        env.reset(seed=1)
-        copy = pickle.loads(pickle.dumps(env))
-        a, _ = env.reset(seed=2)
-        b, _ = copy.reset(seed=2)
-        assert same(a, b)
-        base = env.unwrapped
-        action = by_name(base, fail)
-        if isinstance(env, vte.DiscreteAction):
-            action = env.to_action(action["tool"], tuple(action["position"]))
+PICKLED = {
+    "attempts": lambda: gym.make("VirtualTools/Bridge_A-Attempts-v0"),
+    "place": lambda: gym.make("VirtualTools/Bridge_A-Place-v0"),
+    "box": lambda: vte.NormalizedBoxAction(gym.make("VirtualTools/Bridge_A-Attempts-v0")),
+    "multidiscrete": lambda: vte.MultiDiscreteAction(gym.make("VirtualTools/Bridge_A-Place-v0")),
+    "discrete": lambda: vte.DiscreteAction(gym.make("VirtualTools/Bridge_A-Attempts-v0")),
+    "options": lambda: ToolsAttemptsEnv(
+        "Bridge_A", trajectory_summary=True, render_mode="rgb_array", noise=vt.NoiseModel.paper()
+    ),
+    "template": lambda: gym.make("VirtualTools/Gen-Delivery-Attempts-v0"),
+}
+
+
+@pytest.mark.parametrize("kind", PICKLED)
+def test_pickled_envs_give_the_same_observations_and_steps(kind):
+    env = PICKLED[kind]()
+    env.reset(seed=1)
+    copy = pickle.loads(pickle.dumps(env))
+    a, info_a = env.reset(seed=2)
+    b, info_b = copy.reset(seed=2)
+    assert same(a, b) and info_a == info_b
+    env.action_space.seed(0)
+    for _ in range(2):
+        action = env.action_space.sample()
         sa, sb = env.step(action), copy.step(action)
         assert same(sa[0], sb[0]) and sa[1:4] == sb[1:4]
+        if sa[2] or sa[3]:
+            break
 
 
 def test_info_carries_the_path_and_final_state_on_request(failures):

@@ -110,5 +110,5 @@ class ToolsPlacementVecEnv(VectorEnv):
         return tuple(env.render() for env in self.envs)
 
     def close_extras(self, **kwargs: Any) -> None:
-        for env in self.envs:
+        for env in getattr(self, "envs", ()):  # (also called on an env whose __init__ raised)
             env.close()
