@@ -92,7 +92,7 @@ class Canvas:
     def array(self) -> np.ndarray:
         img = self.image
         if self.ss > 1:
-            img = img.resize((self.size, self.size), Image.Resampling.BOX)
+            img = img.resize((self.size, self.size), getattr(Image, "Resampling", Image).BOX)  # Pillow < 9.1: no enum
         return np.asarray(img, dtype=np.uint8).copy()
 
 
