@@ -110,7 +110,8 @@ class ToolsEnv(gym.Env):
         if self.template is None:
             self.view = LevelView(levels.resolve(level, level_path), **self._sizes)
         self.observation_space = F.observation_space(**self._sizes, history=history, trajectory=self.trajectory_summary)
-        self.action_space = action_space()
+        # Templates build 600 x 600 worlds; a level file may declare other dims.
+        self.action_space = action_space(self.view.level.world.dims if self.view else (600.0, 600.0))
         self._fig: Any = None
         self._clear()
         self._ended = True
