@@ -105,3 +105,21 @@ def test_unknown_names_raise_errors_that_name_them():
         vte.ToolsAttemptsEnv("Ledge", reward="dense")
     with pytest.raises(VirtualToolsError, match="mode"):
         vte.make_level_env(SUITE / "Ledge.json", mode="both")
+
+
+def test_generated_instances_are_read_back_from_the_disk_cache(private_cache, monkeypatch):
+    from virtualtools.envs import levels
+    from virtualtools.levels.generators.base import Template
+
+    first = levels.generated("Delivery", 1)
+    files = list((private_cache / "generated").glob("Delivery-v*-s1-*.json"))
+    assert len(files) == 1
+    levels.generated.cache_clear()
+
+    def no_generation(self, seed):
+        raise AssertionError("a cached instance must not be generated again")
+
+    monkeypatch.setattr(Template, "generate", no_generation)
+    again = levels.generated("Delivery", 1)
+    assert again.content_hash() == first.content_hash() and again.name == first.name == "Delivery_1"
+    assert again.extra["meta"]["seed"] == 1
