@@ -1,0 +1,104 @@
+"""SSUP's belief over good actions (S2.3): a mixture with one Gaussian per tool over the position
+and softmax tool weights, and its policy-gradient update (Eq. 2).
+
+    pi(tool, x, y) = softmax(w)[tool] * N(x; mu_tool_x, sd_tool_x) * N(y; mu_tool_y, sd_tool_y)
+    theta <- theta + alpha * r * F^-1 grad_theta log pi(a)        (Eq. 2, preconditioned)
+
+The gradient of each Gaussian's parameters is scaled by the inverse Fisher information of that
+parameter (sd^2 for a mean, 1/2 for a log-sd), so that alpha is a step size in units of the
+policy itself: r = 1 with alpha = 0.5 moves a tool's mean half-way to the rewarded position,
+whatever the Gaussian's width. The tool weights take the plain gradient, onehot - softmax(w).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+Action = tuple[str, tuple[float, float]]
+
+
+@dataclass
+class MixturePolicy:
+    """Tool logits ``w`` (T,), position means ``mean`` (T, 2) and log standard deviations
+    ``log_sd`` (T, 2), for the tools in ``tools`` order; positions are kept in the world box."""
+
+    tools: list[str]
+    w: np.ndarray
+    mean: np.ndarray
+    log_sd: np.ndarray
+    dims: tuple[float, float] = (600.0, 600.0)
+    min_sd: float = 2.0
+    max_sd: float = 600.0
+    _index: dict[str, int] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self._index = {t: i for i, t in enumerate(self.tools)}
+        self._clamp()
+
+    @classmethod
+    def from_points(
+        cls,
+        points: dict[str, np.ndarray],
+        dims: tuple[float, float] = (600.0, 600.0),
+        min_sd: float = 2.0,
+        init_sd: float | None = None,
+    ) -> MixturePolicy:
+        """Equal tool weights; each tool's Gaussian centred on its points with their spread (or
+        ``init_sd`` when a tool has a single point)."""
+        tools = list(points)
+        mean = np.array([np.mean(points[t], axis=0) for t in tools], float)
+        sd = np.array(
+            [np.std(points[t], axis=0) if len(points[t]) > 1 else np.full(2, init_sd or dims[0] / 6) for t in tools]
+        )
+        return cls(tools, np.zeros(len(tools)), mean, np.log(np.maximum(sd, min_sd)), dims, min_sd)
+
+    @property
+    def probs(self) -> np.ndarray:
+        """The tool probabilities, softmax(w)."""
+        e = np.exp(self.w - self.w.max())
+        return e / e.sum()
+
+    @property
+    def sd(self) -> np.ndarray:
+        return np.exp(self.log_sd)
+
+    def log_prob(self, tool: str, pos: Sequence[float]) -> float:
+        """log pi(tool, pos)."""
+        t = self._index[tool]
+        z = (np.asarray(pos, float) - self.mean[t]) / self.sd[t]
+        return float(np.log(self.probs[t]) - 0.5 * (z @ z) - self.log_sd[t].sum() - np.log(2 * np.pi))
+
+    def grad_log_prob(self, tool: str, pos: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The gradient of log pi(tool, pos) with respect to (w, mean, log_sd)."""
+        t = self._index[tool]
+        gw = -self.probs
+        gw[t] += 1.0
+        gm, gs = np.zeros_like(self.mean), np.zeros_like(self.log_sd)
+        z = (np.asarray(pos, float) - self.mean[t]) / self.sd[t]
+        gm[t] = z / self.sd[t]
+        gs[t] = z * z - 1.0
+        return gw, gm, gs
+
+    def update(self, actions: Sequence[Action], rewards: Sequence[float], lr: float) -> None:
+        """Eq. 2 for each (action, reward) in turn, with the Fisher scaling of the module's note."""
+        for (tool, pos), r in zip(actions, rewards, strict=True):
+            gw, gm, gs = self.grad_log_prob(tool, pos)
+            self.w += lr * r * gw
+            self.mean += lr * r * gm * self.sd**2
+            self.log_sd += lr * r * gs / 2
+            self._clamp()
+
+    def sample(self, rng: np.random.Generator, n: int = 1) -> list[Action]:
+        """``n`` raw draws (legality is the caller's business)."""
+        ts = rng.choice(len(self.tools), size=n, p=self.probs)
+        xy = rng.normal(self.mean[ts], self.sd[ts])
+        return [(self.tools[t], (float(x), float(y))) for t, (x, y) in zip(ts, xy)]
+
+    def _clamp(self) -> None:
+        # A negative reward pushes a mean away from its action; keep it in the world, and keep
+        # each width between a couple of pixels and the world.
+        self.mean = np.clip(self.mean, 0.0, np.asarray(self.dims, float))
+        self.log_sd = np.clip(self.log_sd, np.log(self.min_sd), np.log(self.max_sd))
