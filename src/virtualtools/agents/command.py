@@ -1,0 +1,106 @@
+"""``vtools run`` (an agent played many times on many levels) and ``vtools guessing-stats``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from ..errors import VirtualToolsError
+from .base import MAX_ATTEMPTS
+
+console = Console(stderr=True)
+
+
+def _executor(name: str):
+    return int(name) if name.isdigit() else name
+
+
+def run_cmd(
+    agent: Annotated[str, typer.Option(help="ssup, prior_sim, prior_update, sim_update or guessing")],
+    levels: Annotated[list[Path], typer.Option("--levels", help="Level files or folders; repeat for several")],
+    out: Annotated[Path, typer.Option(help="The run file to write (CSV, published model-file columns first)")],
+    runs: Annotated[int, typer.Option(min=1, help="Runs per level")] = 250,
+    config: Annotated[
+        Path | None, typer.Option(help="SSUP parameters (JSON or TOML); default values otherwise")
+    ] = None,
+    seed: Annotated[int, typer.Option(min=0, help="The sweep's seed; each run's seed derives from it")] = 0,
+    attempts: Annotated[int, typer.Option(min=1, help="Placements before a run counts as unsolved")] = MAX_ATTEMPTS,
+    executor: Annotated[str, typer.Option(help="serial, pool, a number of processes, or ray")] = "serial",
+    resume: Annotated[bool, typer.Option(help="Continue an interrupted sweep in OUT")] = False,
+    original_release: Annotated[
+        bool, typer.Option(help="Name Launch_A.json's runs Launch_B and vice versa (the published data's names)")
+    ] = False,
+) -> None:
+    """Play an agent RUNS times on each level; one row per placement, whole runs flushed as they finish."""
+    from ..experiment.runner import load_config, load_levels, run_sweep
+    from ..world.executors import close_shared
+
+    try:
+        params = load_config(config) if config else None
+        lv = load_levels(levels, original_release=original_release)
+        with Progress(
+            TextColumn(f"{agent}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("eta"),
+            TimeRemainingColumn(),
+            console=console,
+        ) as bar:
+            task = bar.add_task("runs", total=None)
+
+            def progress(done: int, total: int) -> None:
+                bar.update(task, completed=done, total=total)
+
+            n = run_sweep(
+                agent,
+                lv,
+                runs,
+                out,
+                config=params,
+                seed=seed,
+                attempts=attempts,
+                executor=_executor(executor),
+                resume=resume,
+                progress=progress,
+            )
+    except VirtualToolsError as e:
+        console.print(f"[red]error:[/red] {e}")
+        raise typer.Exit(2) from None
+    finally:
+        close_shared()
+    console.print(f"{n} run(s) played; {out} holds {len(lv) * runs} runs on {len(lv)} level(s)")
+
+
+def guessing_stats_cmd(
+    levels: Annotated[list[Path], typer.Option("--levels", help="Level files or folders; repeat for several")],
+    out: Annotated[Path, typer.Option(help="guessing_stats.csv to write (level,tool,p rows)")],
+    step: Annotated[int, typer.Option(min=1, help="Grid spacing in px")] = 10,
+    executor: Annotated[str, typer.Option(help="serial, pool, a number of processes, or ray")] = "serial",
+    original_release: Annotated[bool, typer.Option(help="Use the published data's Launch_A/B names")] = False,
+) -> None:
+    """The exact guessing rate of each tool on a grid of all legal positions."""
+    from ..experiment.runner import load_levels
+    from ..world.executors import close_shared
+    from .guessing import level_rate, tool_rates, write_guessing_stats
+
+    try:
+        rates = {}
+        for trial, level in load_levels(levels, original_release=original_release):
+            rates[trial] = tool_rates(level, step=step, executor=_executor(executor))
+            console.print(f"{trial}: p = {level_rate(rates[trial]):.4f}")
+        write_guessing_stats(rates, out)
+    except VirtualToolsError as e:
+        console.print(f"[red]error:[/red] {e}")
+        raise typer.Exit(2) from None
+    finally:
+        close_shared()
+
+
+def register(app: typer.Typer) -> None:
+    app.command("run")(run_cmd)
+    app.command("guessing-stats")(guessing_stats_cmd)

@@ -1,0 +1,239 @@
+"""Sweeps: an agent played many times on many levels, written in the published run-file format.
+
+Each run -- one (level, run index) -- is an independent job with its own seed, derived from the
+sweep's seed, the level's name and the index (``agents.base.run_seed``), so a run's rows do not
+depend on the executor or on which runs were done before. Results come back in job order and
+each run's rows are appended in one ``write`` and fsynced, so the file always ends in whole
+runs, except perhaps a partial run cut by a kill; ``resume`` drops that partial run and skips
+every complete one. The finished file is the same, byte for byte, however often it was resumed.
+
+Columns: the published model files' (Trial, Idx, AttemptNum, TotalAttempts, Tool, PosX, PosY),
+then SuccessPlace, Seed, Simulations (imagined simulations before that placement) and Engine.
+As in the published files, a run that is not solved in ``attempts`` placements has one more
+placement recorded and ``TotalAttempts`` = attempts + 1 (11); its ``SuccessPlace`` says what that
+extra placement did, and it never counts as a solve.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .. import engine_version
+from ..agents.base import MAX_ATTEMPTS, AgentError, play, run_seed
+from ..agents.guessing import Guessing
+from ..agents.prior import ObjectPrior
+from ..agents.ssup import SSUP, VARIANTS, SSUPConfig, variant
+from ..errors import VirtualToolsError
+from ..levels.guessing import grid
+from ..world import Level, check_many, load_level
+from ..world.executors import resolve_executor
+from ..world.replay import ORIGINAL_RELEASE_MAP
+
+COLUMNS = ("Trial", "Idx", "AttemptNum", "TotalAttempts", "Tool", "PosX", "PosY")
+EXTRA = ("SuccessPlace", "Seed", "Simulations", "Engine")
+HEADER = ",".join(COLUMNS + EXTRA) + "\n"
+AGENTS = (*VARIANTS, "guessing")
+
+
+class SweepError(VirtualToolsError, ValueError):
+    """A sweep that cannot start or resume: the message names the file and what is wrong."""
+
+
+@dataclass(frozen=True)
+class Job:
+    agent: str
+    config: dict[str, Any]
+    level: Level
+    trial: str
+    index: int
+    seed: int
+    attempts: int
+
+
+def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "config") -> Any:
+    """The agent called ``name`` with ``config`` (SSUP parameters; defaults where absent)."""
+    if name == "guessing":
+        if config:
+            raise AgentError(f"{source}: the guessing agent takes no parameters, got {sorted(config)}")
+        return Guessing()
+    if name not in VARIANTS:
+        raise AgentError(f"unknown agent {name!r}; use one of {list(AGENTS)}")
+    return SSUP(variant(name, SSUPConfig.from_dict(dict(config or {}), source)))
+
+
+def load_config(path: str | Path) -> dict[str, Any]:
+    """A parameter file: JSON or TOML, a flat table of SSUP parameters."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as e:
+        raise SweepError(f"{p}: cannot read the configuration: {e.strerror}") from None
+    try:
+        if p.suffix == ".toml":
+            try:
+                import tomllib
+            except ImportError:  # Python 3.10
+                raise SweepError(f"{p}: TOML needs Python 3.11 or later; write the parameters as JSON") from None
+            d = tomllib.loads(text)
+        else:
+            d = json.loads(text)
+    except ValueError as e:  # TOMLDecodeError and JSONDecodeError are ValueErrors
+        raise SweepError(f"{p}: not valid {'TOML' if p.suffix == '.toml' else 'JSON'}: {e}") from None
+    if not isinstance(d, dict):
+        raise SweepError(f"{p}: expected a table of parameters, got {type(d).__name__}")
+    return d
+
+
+def level_files(paths: Sequence[str | Path]) -> list[Path]:
+    """Level files from files and folders (a folder's ``*.json``, sorted)."""
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            found = sorted(p.glob("*.json"))
+            if not found:
+                raise SweepError(f"{p}: no level files (*.json) in this folder")
+            out += found
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise SweepError(f"{p}: no such level file or folder")
+    return out
+
+
+def load_levels(paths: Sequence[str | Path], *, original_release: bool = False) -> list[tuple[str, Level]]:
+    """(Trial name, level) for each file. ``original_release``: name Launch_A.json's runs
+    Launch_B and vice versa, as the published data do (ENGINE-FIDELITY §3.2)."""
+    names = {v: k for k, v in ORIGINAL_RELEASE_MAP.items()} if original_release else {}
+    out = [(names.get(f.stem, f.stem), load_level(f)) for f in level_files(paths)]
+    seen: dict[str, int] = {}
+    for t, _ in out:
+        seen[t] = seen.get(t, 0) + 1
+    dup = sorted(t for t, n in seen.items() if n > 1)
+    if dup:
+        raise SweepError(f"two level files give the same trial name(s) {dup}; a run is named by (Trial, Idx)")
+    return out
+
+
+def check_playable(agent: str, trial: str, level: Level) -> None:
+    """Refuse, before the sweep starts, a level the agent cannot play."""
+    if agent != "guessing" and VARIANTS[agent].get("prior") != "uniform":
+        ObjectPrior(level, 1.0, 1.0)  # raises when there is no dynamic object
+    pts = grid(20, 10)
+    for tool in level.tool_order:
+        if not any(c.legal for c in check_many(level, [(tool, p) for p in pts])):
+            raise AgentError(f"level {trial!r}: tool {tool!r} has no legal placement on a 20 px grid")
+
+
+def run_job(job: Job) -> str:
+    """One run, as the CSV text of its rows (in whichever process runs it)."""
+    agent = make_agent(job.agent, job.config)
+    attempts = play(agent, job.level, job.seed, max_attempts=job.attempts + 1)
+    solved = next((k for k, a in enumerate(attempts[: job.attempts], 1) if a.success), None)
+    total = solved if solved is not None else job.attempts + 1
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    version = engine_version()
+    for k, a in enumerate(attempts):
+        x, y = a.position
+        w.writerow(
+            [job.trial, job.index, k, total, a.tool, repr(x), repr(y), a.success, job.seed, a.simulations, version]
+        )
+    return buf.getvalue()
+
+
+def _complete_prefix(path: Path, attempts: int) -> tuple[int, set[tuple[str, int]]]:
+    """Byte length of the file's whole runs, and those runs; a partial last run is not counted."""
+    data = path.read_bytes()
+    if not data.startswith(HEADER.encode()):
+        raise SweepError(f"{path}: not a run file of this version (its header is not {HEADER.strip()!r})")
+    pos = good = len(HEADER)
+    done: set[tuple[str, int]] = set()
+    group: list[list[str]] = []
+    while pos < len(data):
+        end = data.find(b"\n", pos)
+        if end < 0:
+            break  # a line cut by the kill
+        row = next(csv.reader([data[pos:end].decode()]))
+        pos = end + 1
+        key = (row[0], int(row[1])) if len(row) == len(COLUMNS) + len(EXTRA) else None
+        if key is None or int(row[2]) != len(group) or (group and (group[0][0], int(group[0][1])) != key):
+            raise SweepError(f"{path}: malformed or interleaved rows at byte {pos}; not resumable")
+        group.append(row)
+        if len(group) == int(row[3]) or (len(group) == attempts + 1):
+            done.add(key)
+            good, group = pos, []
+    return good, done
+
+
+def run_sweep(
+    agent: str,
+    levels: Sequence[tuple[str, Level]],
+    runs: int,
+    out: str | Path,
+    *,
+    config: dict[str, Any] | None = None,
+    seed: int = 0,
+    attempts: int = MAX_ATTEMPTS,
+    executor: Any = None,
+    resume: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> int:
+    """Play ``runs`` runs of ``agent`` on each level and append them to ``out``; returns how
+    many runs were played now. ``progress(done, total)`` is called after each run."""
+    out = Path(out)
+    make_agent(agent, config)  # a bad name or parameter fails here, not in a worker
+    for trial, level in levels:
+        check_playable(agent, trial, level)
+    meta = {
+        "agent": agent,
+        "config": dict(config or {}),
+        "seed": int(seed),
+        "attempts": int(attempts),
+        "engine": engine_version(),
+        "levels": {t: lv.content_hash() for t, lv in levels},
+    }
+    side = out.with_name(out.name + ".meta.json")
+    done: set[tuple[str, int]] = set()
+    if out.exists() and out.stat().st_size:
+        if not resume:
+            raise SweepError(f"{out} exists; pass --resume to continue it, or choose another file")
+        old = json.loads(side.read_text()) if side.exists() else None
+        if old != meta:
+            diff = sorted(k for k in meta if old is None or old.get(k) != meta[k])
+            raise SweepError(f"{out}: cannot resume a different sweep (differs in {diff}; see {side.name})")
+        good, done = _complete_prefix(out, attempts)
+        with open(out, "r+b") as f:
+            f.truncate(good)
+    else:
+        side.write_text(json.dumps(meta, indent=1) + "\n")
+        with open(out, "wb") as f:
+            f.write(HEADER.encode())
+            f.flush()
+            os.fsync(f.fileno())
+    jobs = [
+        Job(agent, dict(config or {}), level, trial, i, run_seed(seed, trial, i), attempts)
+        for trial, level in levels
+        for i in range(runs)
+        if (trial, i) not in done
+    ]
+    total, finished = len(levels) * runs, len(levels) * runs - len(jobs)
+    if progress:
+        progress(finished, total)
+    fd = os.open(out, os.O_WRONLY | os.O_APPEND)
+    try:
+        for text in resolve_executor(executor).map(run_job, jobs):
+            os.write(fd, text.encode())  # one write per run: whole runs, or a cut last one
+            os.fsync(fd)
+            finished += 1
+            if progress:
+                progress(finished, total)
+    finally:
+        os.close(fd)
+    return len(jobs)
