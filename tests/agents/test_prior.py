@@ -1,0 +1,110 @@
+"""The priors of S2.1: samples lie where the paper's generative procedure puts them."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scenes import ball_on_shelf, static_only
+
+from handmade import make_level
+from virtualtools import check_many
+from virtualtools.agents import AgentError, ObjectPrior, UniformPrior
+
+
+def _bin_probs(density, edges, fine=50):
+    """Probability of each bin under a 1-d density, by the midpoint rule on a fine grid."""
+    out = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        x = np.linspace(a, b, fine + 1)
+        mid = (x[:-1] + x[1:]) / 2
+        out.append(float(np.sum(density(mid)) * (b - a) / fine))
+    return np.array(out)
+
+
+def _assert_histogram(samples, density, edges):
+    """Every bin's count within 4.5 binomial sd of what the density predicts."""
+    n = len(samples)
+    p = _bin_probs(density, edges)
+    counts, _ = np.histogram(samples, edges)
+    sd = np.sqrt(n * p * (1 - p)) + 1.0
+    assert np.all(np.abs(counts - n * p) < 4.5 * sd), np.c_[edges[:-1], counts, n * p].round(1)
+
+
+def test_the_x_density_is_uniform_over_the_box_with_gaussian_tails():
+    prior = ObjectPrior(ball_on_shelf(), sigma_x=20, sigma_y=100)
+    left, right = prior.boxes[0, :2]
+    assert (left, right) == (285, 315)  # the ball: centre 300, radius 15
+
+    # v ~ U(left - sx, right + sx); outside the box, x ~ N(edge, sx): the uniform part plus sx
+    # times each edge's normal, over the widened width (70 px).
+    def phi(z):
+        return np.exp(-z * z / 2) / np.sqrt(2 * np.pi)
+
+    d = prior.density_x(np.array([290.0, 310.0, 265.0]), 0)
+    assert d[0] == pytest.approx((1 + phi(5 / 20) + phi(25 / 20)) / 70)
+    assert d[1] == pytest.approx(d[0])  # symmetric about the centre
+    assert d[2] == pytest.approx((phi(1) + phi(50 / 20)) / 70)
+    xs = np.linspace(0, 600, 60001)
+    assert np.sum(prior.density_x(xs, 0)) * 0.01 == pytest.approx(1, abs=1e-3)
+    raw = prior._raw(40000, np.random.default_rng(1))
+    _assert_histogram(raw[:, 0], lambda x: prior.density_x(x, 0), np.linspace(200, 400, 41))
+
+
+def test_the_y_density_is_a_normal_around_the_object_truncated_to_the_world():
+    prior = ObjectPrior(ball_on_shelf(), sigma_x=20, sigma_y=250)
+    raw = prior._raw(40000, np.random.default_rng(2))
+    assert raw[:, 1].min() >= 0 and raw[:, 1].max() <= 600
+    ys = np.linspace(0, 600, 60001)
+    assert np.sum(prior.density_y(ys, 0)) * 0.01 == pytest.approx(1, abs=1e-3)
+    _assert_histogram(raw[:, 1], lambda y: prior.density_y(y, 0), np.linspace(0, 600, 31))
+
+
+def test_the_object_is_chosen_uniformly():
+    level = make_level(
+        {
+            "A": {"type": "Ball", "color": "red", "density": 1, "radius": 10, "position": [100, 300]},
+            "B": {
+                "type": "Poly",
+                "color": "blue",
+                "density": 1,
+                "vertices": [[400, 100], [400, 140], [520, 140], [520, 100]],
+            },
+        },
+        None,
+    )
+    prior = ObjectPrior(level, sigma_x=10, sigma_y=80)
+    raw = prior._raw(40000, np.random.default_rng(3))
+
+    def mixture(x):
+        return (prior.density_x(x, 0) + prior.density_x(x, 1)) / 2
+
+    _assert_histogram(raw[:, 0], mixture, np.linspace(0, 600, 61))
+
+
+def test_samples_are_legal_seeded_and_in_draw_order():
+    level = ball_on_shelf()
+    prior = ObjectPrior(level, sigma_x=20, sigma_y=100)
+    pts = prior.sample("obj1", 300, np.random.default_rng(4))
+    assert pts.shape == (300, 2)
+    assert all(c.legal for c in check_many(level, [("obj1", tuple(p)) for p in pts]))
+    assert np.array_equal(pts, prior.sample("obj1", 300, np.random.default_rng(4)))
+    # Legal draws are the raw draws with the illegal ones left out, in order.
+    raw = prior._raw(64, np.random.default_rng(5))
+    legal = [c.legal for c in check_many(level, [("obj1", tuple(p)) for p in raw])]
+    assert np.array_equal(prior.sample("obj1", 10, np.random.default_rng(5)), raw[legal][:10])
+
+
+def test_the_uniform_prior_covers_the_world():
+    level = ball_on_shelf()
+    prior = UniformPrior(level)
+    raw = prior._raw(40000, np.random.default_rng(6))
+    _assert_histogram(raw[:, 0], lambda x: np.full_like(x, 1 / 600), np.linspace(0, 600, 31))
+    assert prior.density(np.array([10.0]), np.array([10.0]))[0] == 1 / 600**2
+    acts = prior.sample_actions(90, np.random.default_rng(7))
+    assert {t for t, _ in acts} == {"obj1", "obj2", "obj3"}
+    assert all(c.legal for c in check_many(level, acts))
+
+
+def test_a_level_without_dynamic_objects_is_refused_by_name():
+    with pytest.raises(AgentError, match="no dynamic object"):
+        ObjectPrior(static_only(), 20, 100)
