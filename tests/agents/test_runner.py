@@ -1,0 +1,128 @@
+"""The sweep runner: published columns, the same file on every executor, and resuming."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from scenes import ball_on_shelf, sealed_ball, static_only
+
+from virtualtools.agents import AgentError
+from virtualtools.analysis.loading import read_runs
+from virtualtools.experiment.runner import COLUMNS, SweepError, load_levels, run_sweep
+from virtualtools.world import save_level
+
+SMALL = {"n_init": 1, "n_sims": 2, "n_iters": 2}
+
+
+@pytest.fixture(scope="module")
+def level_dir(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("levels")
+    save_level(ball_on_shelf(), d / "Shelf.json")
+    save_level(sealed_ball(), d / "Sealed.json")
+    return d
+
+
+def _sweep(level_dir, out, **kw):
+    return run_sweep("ssup", load_levels([level_dir]), 3, out, config=SMALL, seed=5, **kw)
+
+
+@pytest.fixture(scope="module")
+def reference(level_dir, tmp_path_factory) -> bytes:
+    out = tmp_path_factory.mktemp("ref") / "runs.csv"
+    assert _sweep(level_dir, out) == 6
+    return out.read_bytes()
+
+
+def test_rows_follow_the_published_model_files(reference, tmp_path):
+    path = tmp_path / "runs.csv"
+    path.write_bytes(reference)
+    df = pd.read_csv(path)
+    assert tuple(df.columns[:7]) == COLUMNS
+    assert list(df.columns[7:]) == ["SuccessPlace", "Seed", "Simulations", "Engine"]
+    for (_trial, _idx), g in df.groupby(["Trial", "Idx"]):
+        assert list(g["AttemptNum"]) == list(range(len(g)))
+        assert (g["TotalAttempts"] == len(g)).all()  # rows per run = TotalAttempts (M1)
+        assert g["Seed"].nunique() == 1 and g["Simulations"].is_monotonic_increasing
+    sealed = df[df["Trial"] == "Sealed"]
+    assert (sealed["TotalAttempts"] == 11).all() and not sealed["SuccessPlace"].any()
+    data = read_runs(path)
+    assert data.notes == [] and sorted(data.outcomes) == ["Sealed", "Shelf"]
+    assert list(data.outcomes["Sealed"].attempts) == [10, 10, 10]  # unsolved counts 10 (M2)
+
+
+def test_serial_and_pool_write_the_same_file(level_dir, reference, tmp_path):
+    from virtualtools.world.executors import ProcessPool
+
+    pool = ProcessPool(2)
+    try:
+        _sweep(level_dir, tmp_path / "pool.csv", executor=pool)
+    finally:
+        pool.close()
+    assert (tmp_path / "pool.csv").read_bytes() == reference
+
+
+def test_a_killed_sweep_resumes_to_the_same_file(level_dir, reference, tmp_path):
+    out = tmp_path / "runs.csv"
+    cmd = [sys.executable, "-m", "virtualtools.cli", "run", "--agent", "ssup", "--levels", str(level_dir)]
+    cfg = tmp_path / "small.json"
+    cfg.write_text(json.dumps(SMALL))
+    cmd += ["--runs", "3", "--out", str(out), "--seed", "5", "--config", str(cfg)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None:
+            if out.exists() and out.read_bytes().count(b"\n") > 3:
+                break
+            time.sleep(0.01)
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    # Whatever the kill left, cut the last run in the middle of a line, as a kill mid-write would.
+    data = out.read_bytes()
+    assert data.count(b"\n") > 1
+    out.write_bytes(data[: len(data) - 7])
+    with pytest.raises(SweepError, match="--resume"):
+        _sweep(level_dir, out)
+    n = _sweep(level_dir, out, resume=True)
+    assert 1 <= n <= 6
+    assert out.read_bytes() == reference
+    assert _sweep(level_dir, out, resume=True) == 0  # nothing is run twice
+
+
+def test_resuming_another_sweep_is_refused(level_dir, reference, tmp_path):
+    out = tmp_path / "runs.csv"
+    out.write_bytes(reference)
+    (tmp_path / "runs.csv.meta.json").write_text(json.dumps({"agent": "ssup"}))
+    with pytest.raises(SweepError, match="cannot resume a different sweep"):
+        _sweep(level_dir, out, resume=True)
+
+
+def test_trial_names_follow_the_published_data(tmp_path):
+    save_level(ball_on_shelf(), tmp_path / "Launch_A.json")
+    save_level(sealed_ball(), tmp_path / "Launch_B.json")
+    assert [t for t, _ in load_levels([tmp_path], original_release=True)] == ["Launch_B", "Launch_A"]
+    assert [t for t, _ in load_levels([tmp_path])] == ["Launch_A", "Launch_B"]
+
+
+def test_a_level_the_agent_cannot_play_is_refused_before_the_sweep(tmp_path):
+    save_level(static_only(), tmp_path / "Empty.json")
+    with pytest.raises(AgentError, match="'Empty' has no dynamic object"):
+        run_sweep("ssup", load_levels([tmp_path]), 1, tmp_path / "runs.csv")
+    assert not (tmp_path / "runs.csv").exists()
+    r = subprocess.run(
+        [sys.executable, "-m", "virtualtools.cli", "run", "--agent", "prior_sim", "--levels", str(tmp_path)]
+        + ["--runs", "1", "--out", str(tmp_path / "x.csv")],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and "no dynamic object" in r.stderr
+    with pytest.raises(SweepError, match="no such level file"):
+        load_levels([tmp_path / "nope.json"])
