@@ -69,6 +69,18 @@ def test_serial_and_pool_write_the_same_file(level_dir, reference, tmp_path):
     assert (tmp_path / "pool.csv").read_bytes() == reference
 
 
+def test_ray_writes_the_same_file(level_dir, reference, tmp_path):
+    pytest.importorskip("ray", reason="the Ray executor needs the [ray] extra")
+    from virtualtools.world.executors import RayExecutor
+
+    ray_ex = RayExecutor(num_cpus=2)
+    try:
+        _sweep(level_dir, tmp_path / "ray.csv", executor=ray_ex)
+    finally:
+        ray_ex.close()
+    assert (tmp_path / "ray.csv").read_bytes() == reference
+
+
 def test_a_killed_sweep_resumes_to_the_same_file(level_dir, reference, tmp_path):
     out = tmp_path / "runs.csv"
     cmd = [sys.executable, "-m", "virtualtools.cli", "run", "--agent", "ssup", "--levels", str(level_dir)]
