@@ -15,6 +15,20 @@ from virtualtools.world import Outcome
 SMALL = {"n_init": 2, "n_sims": 2, "n_iters": 4, "epsilon": 0.0}
 
 
+class TwoWide:
+    """An executor that claims two workers (so SSUP simulates a step's proposals in one batch,
+    which the scripted checks read) but runs in this process."""
+
+    workers = 2
+
+    def map(self, fn, items):
+        return map(fn, items)
+
+
+def agent(cfg):
+    return SSUP(cfg, executor=TwoWide())
+
+
 class Script:
     """Imagined reward = score(tool, pos); the world succeeds where ``solves`` says."""
 
@@ -84,7 +98,7 @@ def _reference(script, attempts, cfg, cf=True):
 def test_acts_on_the_first_proposal_over_the_threshold(monkeypatch):
     s = Script(monkeypatch, lambda t, p: 0.9 if t == "obj3" else 0.1)
     cfg = SSUPConfig(**SMALL, threshold=0.5)
-    attempts = play(SSUP(cfg), ball_on_shelf(), seed=1)
+    attempts = play(agent(cfg), ball_on_shelf(), seed=1)
     assert len(attempts) == 10 and not any(a.success for a in attempts)
     _reference(s, attempts, cfg)
     assert sum(a.tool == "obj3" for a in attempts) >= 5  # it learns the tool that pays
@@ -93,7 +107,7 @@ def test_acts_on_the_first_proposal_over_the_threshold(monkeypatch):
 def test_without_a_good_proposal_it_takes_the_best_untried_imagined_action(monkeypatch):
     s = Script(monkeypatch, lambda t, p: p[0] / 600)  # never over T = 2; further right is better
     cfg = SSUPConfig(**SMALL, threshold=2.0)
-    attempts = play(SSUP(cfg), ball_on_shelf(), seed=2)
+    attempts = play(agent(cfg), ball_on_shelf(), seed=2)
     _reference(s, attempts, cfg)
     # Counterfactuals at a tried position are imagined actions too: they get tried next.
     assert attempts[1].position == attempts[0].position and attempts[1].tool != attempts[0].tool
@@ -102,7 +116,7 @@ def test_without_a_good_proposal_it_takes_the_best_untried_imagined_action(monke
 def test_after_each_failure_it_imagines_the_other_tools_there_and_updates_on_all_three(monkeypatch):
     s = Script(monkeypatch, lambda t, p: 0.3 + 0.5 * (t == "obj2"))
     cfg = SSUPConfig(**SMALL, threshold=0.6)
-    attempts = play(SSUP(cfg), ball_on_shelf(), seed=3)
+    attempts = play(agent(cfg), ball_on_shelf(), seed=3)
     _reference(s, attempts, cfg)
     assert s.updates[0][0] == s.calls[0][:: cfg.n_sims]  # first: the initial points
     k = 1
@@ -118,7 +132,7 @@ def test_after_each_failure_it_imagines_the_other_tools_there_and_updates_on_all
 
 def test_a_success_ends_the_run(monkeypatch):
     s = Script(monkeypatch, lambda t, p: 0.9 if t == "obj3" else 0.1, solves=lambda t, p: t == "obj3")
-    attempts = play(SSUP(SSUPConfig(**SMALL, threshold=0.5)), ball_on_shelf(), seed=4)
+    attempts = play(agent(SSUPConfig(**SMALL, threshold=0.5)), ball_on_shelf(), seed=4)
     assert attempts[-1].success and attempts[-1].tool == "obj3"
     assert not any(a.success for a in attempts[:-1])
     # Nothing is imagined after the success: the last batch is the proposals it acted on.
@@ -128,7 +142,7 @@ def test_a_success_ends_the_run(monkeypatch):
 def test_prior_and_simulator_never_updates(monkeypatch):
     s = Script(monkeypatch, lambda t, p: p[1] / 600)
     cfg = variant("prior_sim", SSUPConfig(**{**SMALL, "epsilon": 0.3}, threshold=2.0))
-    attempts = play(SSUP(cfg), ball_on_shelf(), seed=5)
+    attempts = play(agent(cfg), ball_on_shelf(), seed=5)
     assert s.updates == []
     _reference(s, attempts, cfg, cf=False)
 
@@ -136,7 +150,7 @@ def test_prior_and_simulator_never_updates(monkeypatch):
 def test_prior_and_updating_simulates_only_its_initial_points(monkeypatch):
     s = Script(monkeypatch, lambda t, p: 0.5)
     cfg = variant("prior_update", SSUPConfig(**SMALL))
-    attempts = play(SSUP(cfg), ball_on_shelf(), seed=6)
+    attempts = play(agent(cfg), ball_on_shelf(), seed=6)
     assert len(s.calls) == 1 and len(attempts) == 10
     assert {a.simulations for a in attempts} == {3 * SMALL["n_init"] * SMALL["n_sims"]}
     assert [u[0] for u in s.updates[1:]] == [[(a.tool, a.position)] for a in attempts[:-1]]
@@ -145,17 +159,19 @@ def test_prior_and_updating_simulates_only_its_initial_points(monkeypatch):
 def test_simulator_and_updating_proposes_from_the_uniform_prior(monkeypatch):
     s = Script(monkeypatch, lambda t, p: 0.1)
     cfg = variant("sim_update", SSUPConfig(**SMALL))
-    play(SSUP(cfg), ball_on_shelf(), seed=7)
+    play(agent(cfg), ball_on_shelf(), seed=7)
     init = np.array([p for _, p in s.calls[0]])
     # The object prior keeps x near the ball (285..315, tails of 20 px); the uniform one does not.
     assert np.ptp(init[:, 0]) > 150 or np.any(np.abs(init[:, 0] - 300) > 100)
 
 
 def test_the_same_seed_gives_the_same_run_on_the_real_engine():
-    cfg = SSUPConfig(n_init=1, n_sims=2, n_iters=2)
+    cfg = SSUPConfig(n_init=1, n_sims=2, n_iters=3, threshold=0.95)
     a = play(SSUP(cfg), ball_on_shelf(), seed=11, max_attempts=3)
     assert a == play(SSUP(cfg), ball_on_shelf(), seed=11, max_attempts=3)
     assert a != play(SSUP(cfg), ball_on_shelf(), seed=12, max_attempts=3)
+    # Simulating a step's proposals one by one or all at once gives the same run.
+    assert a == play(agent(cfg), ball_on_shelf(), seed=11, max_attempts=3)
 
 
 def test_bad_parameters_are_refused_by_name():

@@ -20,9 +20,11 @@ from it (numbered; the config field in brackets):
 4. When the policy is updated: Algorithm S1 updates inside "if acting". We update then, in this
    order: on the imagined actions since the last placement ("learning from thoughts", §3.1.3),
    on the real action with its observed reward, and on the counterfactual actions. The policy is
-   therefore fixed while the model thinks, which lets one step's n_iters proposals be drawn and
-   simulated in one batch (``simulate_many``); proposals after the one acted on are discarded
-   and not counted as imagined simulations.
+   therefore fixed while the model thinks, so one step's n_iters proposals and the seeds of
+   their simulations are drawn together. With a parallel executor they are simulated in one
+   ``simulate_many`` batch (proposals after the one acted on are wasted work); otherwise one
+   proposal at a time, which wastes nothing (an engine request costs ~0.3 ms, a simulation
+   5-50 ms). Both give the same run; only proposals considered count as imagined simulations.
 5. "Best action simulated so far which has not been tried" ranges over every imagined action of
    the run: the initial points, the proposals and the counterfactuals (the published runs retry
    a tried position with another tool, which this produces).
@@ -45,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from ..world import Level, NoiseModel, check_many, simulate_many
+from ..world.executors import resolve_executor
 from ..world.reward import baseline_distance, reward
 from .base import AgentError, Environment, sim_seeds
 from .policy import MixturePolicy
@@ -132,15 +135,17 @@ def variant(name: str, base: SSUPConfig | None = None) -> SSUPConfig:
 class SSUP:
     """The agent: ``play`` runs Algorithm S1 in an environment."""
 
-    def __init__(self, config: SSUPConfig | None = None):
+    def __init__(self, config: SSUPConfig | None = None, executor: Any = None):
         self.config = config or SSUPConfig()
+        self.executor = executor
 
     def play(self, env: Environment, rng: np.random.Generator) -> None:
-        run_ssup(env, self.config, rng)
+        run_ssup(env, self.config, rng, executor=self.executor)
 
 
-def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator) -> None:
-    """Algorithm S1 on ``env.level`` until solved or out of attempts."""
+def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator, *, executor: Any = None) -> None:
+    """Algorithm S1 on ``env.level`` until solved or out of attempts. ``executor`` runs the
+    imagined simulations (this process by default); it changes the speed, never the run."""
     level: Level = env.level
     tools = level.tool_order
     prior = ObjectPrior(level, cfg.sigma_x, cfg.sigma_y) if cfg.prior == "object" else UniformPrior(level)
@@ -150,12 +155,16 @@ def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator) -> Non
     memory: dict[Action, float] = {}  # every imagined action and its mean imagined reward
     tried: set[Action] = set()
 
-    def imagine(actions: list[Action]) -> list[float]:
+    ex = resolve_executor(executor)
+    speculate = getattr(ex, "workers", 1) > 1
+
+    def imagine(actions: list[Action], seeds: list[int] | None = None) -> list[float]:
         """Mean normalised reward of each action over n_sims noisy simulations, in one batch."""
         if not actions:
             return []
         batch = [a for a in actions for _ in range(cfg.n_sims)]
-        outs = simulate_many(level, batch, noise, seeds=sim_seeds(rng, len(batch)), final_state=False)
+        seeds = sim_seeds(rng, len(batch)) if seeds is None else seeds
+        outs = simulate_many(level, batch, noise, seeds=seeds, final_state=False, executor=ex)
         r = np.array([reward(level, o, base_d) for o in outs]).reshape(len(actions), cfg.n_sims)
         return [float(v) for v in r.mean(axis=1)]
 
@@ -216,10 +225,13 @@ def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator) -> Non
         # Sample up to n_iters proposals and simulate them (one batch; the policy is fixed
         # until the next placement, note 4).
         proposals = propose(cfg.n_iters)
-        rewards = imagine(proposals)
+        seeds = sim_seeds(rng, cfg.n_iters * cfg.n_sims)
+        ahead = imagine(proposals, seeds) if speculate else None
         thoughts: list[tuple[Action, float]] = []
         chosen = None
-        for a, r in zip(proposals, rewards):
+        for j, a in enumerate(proposals):
+            own = seeds[j * cfg.n_sims : (j + 1) * cfg.n_sims]
+            r = ahead[j] if ahead is not None else imagine([a], own)[0]
             used += cfg.n_sims
             memory.setdefault(a, r)
             thoughts.append((a, r))
