@@ -41,6 +41,7 @@ from it (numbered; the config field in brackets):
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
@@ -91,6 +92,11 @@ class SSUPConfig:
     """S2.3.1: after each placement, imagine the other tools at the same position."""
 
     def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            want = {"int": int, "float": numbers.Real, "bool": bool, "str": str}[str(f.type)]
+            if isinstance(v, bool) != (want is bool) or not isinstance(v, want):
+                raise AgentError(f"SSUPConfig.{f.name} must be of type {f.type}, got {v!r}")
         for name in ("n_init", "n_sims", "n_iters"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
