@@ -211,6 +211,7 @@ def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator, *, exe
         tried.add(a)
         if out.success or env.done:
             return
+        # Simulate the other two tools at the same position (S2.3.1) ...
         cf: list[tuple[Action, float]] = []
         if cfg.use_simulator and cfg.use_update and cfg.counterfactual:
             others = [(t, a[1]) for t in tools if t != a[0]]
@@ -219,6 +220,7 @@ def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator, *, exe
             used += len(others) * cfg.n_sims
             memory.update(zip(others, r_cf))
             cf = list(zip(others, r_cf))
+        # ... and update the policy on the thoughts, the real action and those (note 4).
         if cfg.use_update:
             updates = thoughts + [(a, r)] + cf
             policy.update([u for u, _ in updates], [v for _, v in updates], cfg.learning_rate)
@@ -228,8 +230,9 @@ def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator, *, exe
             # Prior + Updating: every proposal is tried in the world (note 9).
             act(propose(1)[0], [])
             continue
-        # Sample up to n_iters proposals and simulate them (one batch; the policy is fixed
-        # until the next placement, note 4).
+        # Sample up to n_iters proposals, epsilon-greedy between prior and policy; estimate
+        # each one's noisy reward with the internal model (the policy is fixed until the next
+        # placement, note 4).
         proposals = propose(cfg.n_iters)
         seeds = sim_seeds(rng, cfg.n_iters * cfg.n_sims)
         ahead = imagine(proposals, seeds) if speculate else None
