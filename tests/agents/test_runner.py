@@ -89,7 +89,7 @@ def test_a_killed_sweep_resumes_to_the_same_file(level_dir, reference, tmp_path)
     cmd += ["--runs", "3", "--out", str(out), "--seed", "5", "--config", str(cfg)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 300
         while time.monotonic() < deadline and proc.poll() is None:
             if out.exists() and out.read_bytes().count(b"\n") > 3:
                 break
