@@ -8,6 +8,7 @@ const { checkPlacement } = require('./legality');
 const { simulate, bareLoop } = require('./simulate');
 const { buildSpace } = require('./space');
 const { toolPolys } = require('./legality');
+const { startRun, sceneShapes } = require('./stepper');
 
 /* global VT_ENGINE_PATCHES */
 // The build defines VT_ENGINE_PATCHES: how many patches (enginepatch.mjs) this bundle's
@@ -43,4 +44,4 @@ function describe(level, toolName, pos) {
   }));
 }
 
-module.exports = { ENGINE, prepareLevel, checkPlacement, simulate, simulateMany, bareLoop, describe };
+module.exports = { ENGINE, prepareLevel, checkPlacement, simulate, simulateMany, bareLoop, describe, startRun, sceneShapes };

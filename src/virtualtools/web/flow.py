@@ -1,0 +1,218 @@
+"""The procedure, kept on the server (S1.1): which stage a session is at, what each event does
+to it, and the derived rows (assignments, placements) each event writes. A reload asks for
+the state and continues the same level, its clock still running (``elapsed_ms``)."""
+
+from __future__ import annotations
+
+import json
+import time
+from functools import lru_cache
+from typing import Any
+
+import sqlalchemy as sa
+from sqlalchemy.orm import Session as DB
+
+from .errors import Conflict
+from .experiment import Experiment
+from .models import Assignment, Event, Placement, Session
+from .schemas import CONTEXT_TYPES
+
+LEVEL_STAGES = ("playground", "practice", "main")
+
+
+def create_assignments(exp: Experiment, db: DB, s: Session, plan: list[dict[str, Any]]) -> None:
+    """One assignment per level in the plan, numbered in the order they are played."""
+    pos = 0
+    for st in plan:
+        if st["stage"] in LEVEL_STAGES:
+            e = exp.entry(st["level"])
+            db.add(
+                Assignment(
+                    session_id=s.id,
+                    position=pos,
+                    stage=st["stage"],
+                    level=e.name,
+                    variant=e.variant,
+                    level_hash=e.hash,
+                    engine_version=exp.engine,
+                    solved=False,
+                )
+            )
+            st["position"] = pos
+            pos += 1
+    s.plan = json.dumps(plan)
+
+
+def delete_session(db: DB, s: Session) -> None:
+    db.execute(sa.delete(Assignment).where(Assignment.session_id == s.id))
+    db.execute(sa.delete(Session).where(Session.id == s.id))
+
+
+def _current(db: DB, s: Session) -> tuple[dict[str, Any], Assignment | None]:
+    plan = json.loads(s.plan)
+    st = plan[min(s.stage_index, len(plan) - 1)]
+    a = None
+    if st["stage"] in LEVEL_STAGES:
+        q = sa.select(Assignment).where(Assignment.session_id == s.id, Assignment.position == st["position"])
+        a = db.scalar(q)
+    return st, a
+
+
+def _attempts(db: DB, a: Assignment) -> int:
+    q = sa.select(sa.func.count()).select_from(Placement)
+    q = q.where(Placement.session_id == a.session_id, Placement.position == a.position, Placement.client_legal)
+    return int(db.scalar(q))
+
+
+@lru_cache(maxsize=256)
+def _level_json(exp_id: int, name: str, text: str) -> dict[str, Any]:
+    return json.loads(text)
+
+
+def _advance_check(exp: Experiment, stage: str, elapsed: float, attempts: int, solved: bool) -> tuple[bool, str]:
+    """(may the participant move on, why not)."""
+    cfg = exp.config
+    if stage == "playground":
+        pg = cfg["playground"]
+        if elapsed < pg["min_seconds"]:
+            return False, f"stay in the playground for at least {pg['min_seconds']:g} s"
+        if attempts < pg["min_placements"]:
+            return False, f"place at least {pg['min_placements']} tools in the playground"
+        return True, ""
+    if solved:
+        return True, ""
+    if stage == "practice":
+        limit = cfg["practice"]["time_limit_s"]
+        return (elapsed >= limit), "solve this practice level to go on"
+    return (elapsed >= cfg["time_limit_s"]), f"solve the level or wait until {cfg['time_limit_s']:g} s have passed"
+
+
+def state(exp: Experiment, db: DB, s: Session, now: float | None = None) -> dict[str, Any]:
+    """What the page needs to show the session's current stage."""
+    now = time.time() if now is None else now
+    st, a = _current(db, s)
+    plan = json.loads(s.plan)
+    mains = [p for p in plan if p["stage"] == "main"]
+    done = sum(1 for i, p in enumerate(plan) if p["stage"] == "main" and i < s.stage_index)
+    elapsed = max(0.0, now - s.stage_started_at)
+    out: dict[str, Any] = {
+        "status": s.status,
+        "stage": st["stage"] if s.status == "active" else "end",
+        "stage_index": s.stage_index,
+        "next_seq": s.next_seq,
+        "elapsed_ms": int(elapsed * 1000),
+        "progress": {"main_done": done, "main_total": len(mains)},
+        "texts": exp.config["texts"],
+    }
+    if a is not None and s.status == "active":
+        e = exp.entry(a.level)
+        attempts = _attempts(db, a)
+        ok, why = _advance_check(exp, a.stage, elapsed, attempts, a.solved)
+        limit = exp.config["practice"]["time_limit_s"] if a.stage == "practice" else exp.config["time_limit_s"]
+        out.update(
+            level=a.level,
+            level_json=_level_json(id(exp), a.level, e.level.to_json()),
+            position=a.position,
+            attempts=attempts,
+            solved=a.solved,
+            can_advance=ok,
+            advance_blocked_by=None if ok else why,
+            time_limit_s=None if a.stage == "playground" else limit,
+            playground=exp.config["playground"] if a.stage == "playground" else None,
+        )
+    return out
+
+
+def _move_on(db: DB, s: Session, a: Assignment | None, now: float) -> None:
+    if a is not None:
+        a.ended_at = now
+    s.stage_index += 1
+    s.stage_started_at = now
+    _, nxt = _current(db, s)
+    if nxt is not None:
+        nxt.started_at = now
+
+
+def apply(exp: Experiment, db: DB, s: Session, e: Event, payload: Any, sim: dict | None, now: float) -> dict[str, Any]:
+    """Apply one (validated, not yet committed) event to the session; return what the
+    acknowledgement reports. Raises :class:`Conflict` for an event the flow does not expect
+    here, which then is not stored."""
+    t = e.type
+    if t in CONTEXT_TYPES:
+        if t == "context":
+            s.context = e.payload
+        return {"accepted": True}
+    if s.status != "active":
+        raise Conflict(f"the session has ended ({s.status}); a {t!r} event is no longer accepted")
+    if t == "withdraw":
+        s.status = "withdrawn"
+        return {"accepted": True, "status": s.status}
+    st, a = _current(db, s)
+    stage = st["stage"]
+    if t == "consent":
+        _expect(stage, "consent", t)
+        if payload.agree:
+            _move_on(db, s, None, now)
+        else:
+            s.status = "no_consent"
+        return {"accepted": True, "status": s.status}
+    if t == "instructions_done":
+        _expect(stage, "instructions", t)
+        _move_on(db, s, None, now)
+        return {"accepted": True}
+    if t == "debrief_done":
+        _expect(stage, "debrief", t)
+        s.status = "completed"
+        return {"accepted": True, "status": s.status}
+    if a is None:
+        raise Conflict(f"a {t!r} event needs a level, but the session is at the {stage!r} stage")
+    if payload.level != a.level:
+        raise Conflict(f"payload.level: the session is at level {a.level!r}, not {payload.level!r}")
+    if t in ("placement", "illegal_click"):
+        return _placement(db, a, e, payload, sim)
+    if t == "advance":
+        elapsed = now - s.stage_started_at
+        ok, why = _advance_check(exp, a.stage, elapsed, _attempts(db, a), a.solved)
+        if not ok:
+            return {"accepted": False, "reason": why}
+        if a.stage == "practice" and not a.solved:
+            s.status = "screened_out"
+            a.ended_at = now
+            return {"accepted": True, "status": s.status}
+        _move_on(db, s, a, now)
+        return {"accepted": True}
+    return {"accepted": True}  # reset, success_seen: recorded in the log only
+
+
+def _expect(stage: str, want: str, t: str) -> None:
+    if stage != want:
+        raise Conflict(f"a {t!r} event belongs to the {want!r} stage; the session is at {stage!r}")
+
+
+def _placement(db: DB, a: Assignment, e: Event, p: Any, sim: dict) -> dict[str, Any]:
+    client_legal = e.type == "placement"
+    if p.legal != client_legal:
+        raise Conflict(
+            f"payload.legal is {p.legal} but a {e.type!r} event is a{' legal' if client_legal else 'n illegal'} click"
+        )
+    match = sim["legal"] == client_legal and (not client_legal or sim["success"] == p.success)
+    row = Placement(
+        event_id=e.id,
+        session_id=a.session_id,
+        position=a.position,
+        level=a.level,
+        attempt=_attempts(db, a) if client_legal else -1,
+        tool=p.tool,
+        x=p.x,
+        y=p.y,
+        client_ms=e.client_ms,
+        client_legal=client_legal,
+        client_success=p.success if client_legal else None,
+        server_legal=sim["legal"],
+        server_success=sim["success"],
+        match=match,
+    )
+    db.add(row)
+    if sim["success"]:
+        a.solved = True
+    return {"accepted": True, "server_legal": sim["legal"], "server_success": sim["success"], "match": match}

@@ -1,0 +1,198 @@
+"""The experiment server: the game page, the participant API, the admin and the exports.
+
+Every refusal is a 4xx with a message naming what is wrong; request bodies are limited in size;
+the admin routes need the admin token (``Authorization: Bearer TOKEN`` or ``?token=TOKEN``).
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import secrets
+from pathlib import Path
+from typing import Any
+
+from fastapi import FastAPI, Header, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, PlainTextResponse, Response
+from fastapi.staticfiles import StaticFiles
+
+from ..world.bridge import bundle_path
+from . import export
+from .errors import Forbidden, WebError
+from .experiment import Experiment
+from .schemas import CompleteRequest, EventIn, StartRequest, describe
+from .store import Store
+
+STATIC = Path(__file__).resolve().parent / "static"
+MAX_BODY = 64 * 1024  # bytes; an event is well under 10 KiB
+
+
+class BodyLimit:
+    """ASGI middleware: a request whose body exceeds ``limit`` bytes gets 413, unread."""
+
+    def __init__(self, app, limit: int = MAX_BODY):
+        self.app = app
+        self.limit = limit
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        for k, v in scope.get("headers", []):
+            if k == b"content-length" and (not v.isdigit() or int(v) > self.limit):
+                return await self._refuse(send)
+        seen = 0
+
+        async def limited():
+            nonlocal seen
+            msg = await receive()
+            if msg["type"] == "http.request":
+                seen += len(msg.get("body", b""))
+                if seen > self.limit:
+                    raise _TooLarge
+            return msg
+
+        try:
+            await self.app(scope, limited, send)
+        except _TooLarge:
+            await self._refuse(send)
+
+    async def _refuse(self, send):
+        body = json.dumps({"detail": f"request body larger than {self.limit} bytes"}).encode()
+        await send({"type": "http.response.start", "status": 413, "headers": [(b"content-type", b"application/json")]})
+        await send({"type": "http.response.body", "body": body})
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: int | None = None) -> FastAPI:
+    """The server's app on a store at ``db_url`` (migrated on start)."""
+    store = Store(db_url, experiment, seed=seed)
+    app = FastAPI(title="virtualtools experiment", version="1", docs_url=None, redoc_url=None)
+    app.state.store = store
+    app.add_middleware(BodyLimit)
+
+    @app.exception_handler(WebError)
+    async def _web_error(_req: Request, e: WebError):
+        return JSONResponse({"detail": str(e), **e.extra}, status_code=e.status)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(_req: Request, e: RequestValidationError):
+        parts = []
+        for err in e.errors()[:5]:
+            loc = ".".join(str(p) for p in err["loc"] if p != "body")
+            parts.append(f"{loc or 'body'}: {err['msg']}")
+        return JSONResponse({"detail": "; ".join(parts)}, status_code=422)
+
+    @app.on_event("shutdown")
+    def _close():
+        store.close()
+
+    # -- the page -----------------------------------------------------------------------------
+
+    @app.get("/", include_in_schema=False)
+    def index():
+        return FileResponse(STATIC / "index.html", headers={"Cache-Control": "no-store"})
+
+    @app.get("/vtcore.js", include_in_schema=False)
+    def core():
+        return FileResponse(bundle_path(), media_type="text/javascript")
+
+    if STATIC.is_dir():
+        app.mount("/static", StaticFiles(directory=STATIC), name="static")
+
+    # -- the participant's API ----------------------------------------------------------------
+
+    @app.post("/api/session")
+    def start(req: StartRequest) -> dict[str, Any]:
+        """Start the session of (STUDY_ID, PROLIFIC_PID), or resume it."""
+        return store.start(req.model_dump())
+
+    @app.get("/api/session/{session_id}/state")
+    def state(session_id: str, x_session_token: str | None = Header(default=None)) -> dict[str, Any]:
+        """The session's current stage, level and clock."""
+        return store.state(session_id, x_session_token)
+
+    @app.post("/api/session/{session_id}/events")
+    def events(session_id: str, ev: EventIn, x_session_token: str | None = Header(default=None)) -> dict[str, Any]:
+        """Store one event; the acknowledgement comes after the commit."""
+        return store.append(session_id, x_session_token, ev.model_dump())
+
+    @app.post("/api/session/{session_id}/complete")
+    def complete(session_id: str, req: CompleteRequest, x_session_token: str | None = Header(default=None)):
+        """The completion code, once the session has ended and all its events are stored."""
+        return store.complete(session_id, x_session_token, req.next_seq)
+
+    # -- admin --------------------------------------------------------------------------------
+
+    def check(request: Request) -> None:
+        auth = request.headers.get("authorization", "")
+        given = auth[7:] if auth.lower().startswith("bearer ") else request.query_params.get("token", "")
+        if not given or not secrets.compare_digest(given, admin_token):
+            raise Forbidden("the admin routes need the admin token (Authorization: Bearer TOKEN or ?token=TOKEN)")
+
+    def csv_response(text: str, name: str) -> Response:
+        return Response(text, media_type="text/csv", headers={"Content-Disposition": f'attachment; filename="{name}"'})
+
+    @app.get("/admin", response_class=HTMLResponse)
+    def admin(request: Request):
+        """Participants, their status and progress."""
+        check(request)
+        rows = export.session_rows(store)
+        tok = html.escape(request.query_params.get("token", ""))
+        cells = "".join(
+            f"<tr><td>{html.escape(r['pseudonym'])}</td><td>{html.escape(r['study_id'])}</td><td>{html.escape(r['status'])}</td>"
+            f"<td>{r['stage_index']}/{r['stages']}</td><td>{r['next_seq']}</td><td>{html.escape(r['completion_code'])}</td></tr>"
+            for r in rows
+        )
+        links = " · ".join(
+            f'<a href="/admin/{n}.csv?token={tok}">{n}.csv</a>' for n in ("export", "events", "sessions", "audit")
+        )
+        return (
+            "<!doctype html><meta charset=utf-8><title>Admin</title><h1>Participants</h1>"
+            f"<p>{len(rows)} sessions · {links}</p><table border=1 cellpadding=4><tr><th>participant</th><th>study</th>"
+            f"<th>status</th><th>stage</th><th>events</th><th>code</th></tr>{cells}</table>"
+        )
+
+    @app.get("/admin/participants")
+    def participants(request: Request) -> list[dict[str, Any]]:
+        check(request)
+        return export.session_rows(store)
+
+    @app.get("/admin/export.csv")
+    def export_csv(request: Request):
+        """Placements in the published format, then extra columns."""
+        check(request)
+        return csv_response(export.placements_csv(store), "export.csv")
+
+    @app.get("/admin/events.csv")
+    def events_csv(request: Request):
+        check(request)
+        return csv_response(export.events_csv(store), "events.csv")
+
+    @app.get("/admin/sessions.csv")
+    def sessions_csv(request: Request):
+        check(request)
+        return csv_response(export.sessions_csv(store), "sessions.csv")
+
+    @app.get("/admin/audit.csv")
+    def audit_csv(request: Request):
+        check(request)
+        return csv_response(export.to_csv(export.audit_rows(store), ["time", "action", "detail"]), "audit.csv")
+
+    @app.delete("/admin/participants/{pseudonym}")
+    def delete(pseudonym: str, request: Request, reason: str = "participant's request"):
+        """Delete one participant's data (an audit record is kept)."""
+        check(request)
+        return store.delete_participant(pseudonym, reason)
+
+    @app.get("/healthz", include_in_schema=False)
+    def health():
+        return PlainTextResponse("ok")
+
+    return app
+
+
+__all__ = ["create_app", "describe"]

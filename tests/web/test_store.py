@@ -1,0 +1,210 @@
+"""The store on SQLite and on a real PostgreSQL server: the procedure, the event log's
+guarantees (ack after commit, replays, gaps, used seqs), codes, resume, deletion, export."""
+
+from __future__ import annotations
+
+import csv
+import io
+import threading
+
+import pytest
+import sqlalchemy as sa
+from scripted import Participant, StoreTransport
+
+from virtualtools import engine_version, load_level, simulate
+from virtualtools.web import export
+from virtualtools.web.experiment import SUITE
+from virtualtools.web.store import Store
+
+PUBLISHED_CSV = "data/original_levels/humans/FullGameSuccessData.csv"
+
+
+@pytest.fixture
+def store(db_url, quick_experiment):
+    s = Store(db_url, quick_experiment, seed=3)
+    yield s
+    s.close()
+
+
+def solution(name):
+    meta = load_level(SUITE / f"{name}.json").extra["meta"]
+    return meta["solutions"][0], meta["failures"][0]
+
+
+def test_a_participant_goes_through_the_procedure_and_the_export_has_every_placement(store):
+    p = Participant(StoreTransport(store), "P1")
+    assert p.state()["stage"] == "consent"
+    p.through_practice(0.35)
+    st = p.state()
+    assert st["stage"] == "main" and st["progress"] == {"main_done": 0, "main_total": 3}
+    # The paper's design: one of each pair plus the unpaired level, in a random order.
+    levels = []
+    for i in range(3):
+        name = p.state()["level"]
+        levels.append(name)
+        good, bad = solution(name)
+        assert p.place(bad["tool"], *bad["position"], False, 2000)["match"] is True
+        ack = p.place(good["tool"], *good["position"], True, 4000 + i)
+        assert ack["server_success"] is True and ack["match"] is True
+        assert p.advance()["accepted"]
+    assert "CupCart" in levels and len({n.split("_")[0] for n in levels}) == 3
+    assert p.state()["stage"] == "debrief"
+    p.send("debrief_done")
+    status, done = p.t.complete(p.sid, p.token, p.seq)
+    assert status == 200 and done["code"] == "C1COMPLETE" and done["status"] == "completed"
+
+    rows = export.placement_rows(store)
+    assert [(r["Trial"], r["AttemptNum"], r["SuccessPlace"]) for r in rows] == [
+        x for n in levels for x in ((n, 0, False), (n, 1, True))
+    ]
+    for r in rows:
+        assert r["ID"] == "Subj_1" and r["SuccessTrial"] is True and r["outcomes_match"] is True
+        assert r["engine_version"] == engine_version()
+        assert r["level_hash"] == load_level(SUITE / f"{r['Trial']}.json").engine_payload()[0]
+        assert (
+            r["server_success"]
+            == simulate(load_level(SUITE / f"{r['Trial']}.json"), r["Tool"], (r["PosX"], r["PosY"])).success
+        )
+        assert r["variant"] in ("A", "B", "")
+    header = next(csv.reader(io.StringIO(export.placements_csv(store))))
+    assert header[:10] == export.PUBLISHED
+
+
+def test_the_export_starts_with_the_published_columns(tool_games):
+    with open(tool_games / PUBLISHED_CSV) as f:
+        assert next(csv.reader(f)) == export.PUBLISHED
+
+
+def test_replays_gaps_and_used_sequence_numbers(store):
+    t = StoreTransport(store)
+    p = Participant(t, "P2")
+    first = p.send("consent", {"agree": True, "version": "1"})
+    # The same event again: its original acknowledgement, nothing stored twice.
+    assert t.event(p.sid, p.token, {"seq": 0, "type": "consent", "payload": {"agree": True, "version": "1"}}) == (
+        200,
+        first,
+    )
+    # A different event at a used seq is refused.
+    status, body = t.event(p.sid, p.token, {"seq": 0, "type": "consent", "payload": {"agree": False, "version": "1"}})
+    assert status == 409 and "already used" in body["detail"]
+    # A gap: 409 with the number expected.
+    status, body = t.event(p.sid, p.token, {"seq": 5, "type": "heartbeat"})
+    assert status == 409 and body["expected"] == 1
+    with store.tx() as db:
+        assert db.scalar(sa.text("select count(*) from events")) == 1
+
+
+def test_refusals_name_what_is_wrong(store):
+    t = StoreTransport(store)
+    p = Participant(t, "P3")
+    other = Participant(t, "P4")
+    cases = [
+        ({"seq": "0", "type": "heartbeat"}, 422, "seq"),
+        ({"seq": 0, "type": "nonsense"}, 422, "type"),
+        ({"seq": 0, "type": "consent", "payload": {"agree": "yes", "version": "1"}}, 422, "payload.agree"),
+        (
+            {
+                "seq": 0,
+                "type": "placement",
+                "payload": {"level": "NoSuchLevel", "tool": "obj1", "x": 1, "y": 2, "legal": True},
+            },
+            404,
+            "unknown level",
+        ),
+        (
+            {
+                "seq": 0,
+                "type": "placement",
+                "payload": {"level": "Playground", "tool": "obj1", "x": 300, "y": 400, "legal": True},
+            },
+            409,
+            "level",
+        ),
+        ({"seq": 0, "type": "instructions_done"}, 409, "consent"),
+    ]
+    for ev, want, word in cases:
+        status, body = t.event(p.sid, p.token, ev)
+        assert status == want and word in body["detail"], (ev, status, body)
+    # Another participant's session.
+    status, body = t.event(p.sid, other.token, {"seq": 0, "type": "heartbeat"})
+    assert status == 403 and "token" in body["detail"]
+    assert t.event("nosuchsession", p.token, {"seq": 0, "type": "heartbeat"})[0] == 404
+
+
+def test_a_returning_participant_resumes_their_session(store):
+    t = StoreTransport(store)
+    p = Participant(t, "P5")
+    p.send("consent", {"agree": True, "version": "1"})
+    p.send("instructions_done")
+    again = Participant(t, "P5")
+    assert (again.sid, again.seq) == (p.sid, 2)
+    assert again.state()["level"] == "Playground"
+    assert Participant(t, "P5", study="S2").sid != p.sid
+
+
+def test_codes_for_no_consent_withdrawal_and_failed_practice(store):
+    t = StoreTransport(store)
+    a = Participant(t, "NC")
+    a.send("consent", {"agree": False, "version": "1"})
+    b = Participant(t, "WD")
+    b.send("consent", {"agree": True, "version": "1"})
+    # Completion is refused while the page has events the server lacks, and while active.
+    assert t.complete(b.sid, b.token, b.seq + 1)[0] == 409
+    assert t.complete(b.sid, b.token, b.seq)[0] == 409
+    b.send("withdraw")
+    c = Participant(t, "SO")
+    c.send("consent", {"agree": True, "version": "1"})
+    c.send("instructions_done")
+    c.place("obj1", 300.0, 400.0, False)
+    c.place("obj1", 310.0, 400.0, False)
+    import time
+
+    time.sleep(0.35)
+    assert c.advance()["accepted"]
+    assert c.advance()["accepted"] is False  # the practice level is neither solved nor timed out
+    time.sleep(1.0)
+    assert c.advance()["status"] == "screened_out"
+    codes = {x.sid: t.complete(x.sid, x.token, x.seq)[1]["code"] for x in (a, b, c)}
+    assert [codes[a.sid], codes[b.sid], codes[c.sid]] == ["C0NOCONSENT", "C2WITHDRAWN", "C3SCREENED"]
+    # After the end only context events are accepted.
+    assert b.send("heartbeat")["accepted"]
+    assert t.event(b.sid, b.token, {"seq": b.seq, "type": "instructions_done"})[0] == 409
+
+
+def test_deleting_a_participant_leaves_an_audit_record(store):
+    t = StoreTransport(store)
+    p = Participant(t, "DEL")
+    p.send("consent", {"agree": True, "version": "1"})
+    keep = Participant(t, "KEEP")
+    keep.send("heartbeat")
+    detail = store.delete_participant("Subj_1", "asked by email")
+    assert detail["events_deleted"] == 1
+    assert [r["pseudonym"] for r in export.session_rows(store)] == ["Subj_2"]
+    assert [r["seq"] for r in export.event_rows(store)] == [0]
+    (audit,) = export.audit_rows(store)
+    assert audit["action"] == "delete_participant" and "Subj_1" in audit["detail"] and "DEL" not in audit["detail"]
+
+
+def test_concurrent_participants_lose_nothing(store):
+    t = StoreTransport(store)
+    people = [Participant(t, f"C{i}") for i in range(6)]
+    errors = []
+
+    def play(p):
+        try:
+            p.send("consent", {"agree": True, "version": "1"})
+            for i in range(10):
+                p.send("heartbeat", {"i": i})
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=play, args=(p,)) for p in people]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert not errors
+    by = {}
+    for r in export.event_rows(store):
+        by.setdefault(r["session_id"], []).append(r["seq"])
+    assert all(by[p.sid] == list(range(11)) for p in people)
