@@ -40,9 +40,9 @@ def db_url(request, tmp_path):
 
 
 @pytest.fixture(scope="session")
-def quick_experiment(tmp_path_factory):
+def quick_config(tmp_path_factory):
     """The default experiment with short limits and three main levels, so tests run fast."""
-    from virtualtools.web.experiment import SUITE, load_experiment
+    from virtualtools.web.experiment import SUITE
 
     d = tmp_path_factory.mktemp("exp")
     cfg = {
@@ -54,7 +54,14 @@ def quick_experiment(tmp_path_factory):
     }
     p = d / "quick.json"
     p.write_text(json.dumps(cfg))
-    return load_experiment(p)
+    return p
+
+
+@pytest.fixture(scope="session")
+def quick_experiment(quick_config):
+    from virtualtools.web.experiment import load_experiment
+
+    return load_experiment(quick_config)
 
 
 TOOL_GAMES = Path(__file__).resolve().parents[2].parent / "shared" / "tool-games"

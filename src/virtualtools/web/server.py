@@ -9,6 +9,7 @@ from __future__ import annotations
 import html
 import json
 import secrets
+from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Any
 
@@ -70,7 +71,13 @@ class _TooLarge(Exception):
 def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: int | None = None) -> FastAPI:
     """The server's app on a store at ``db_url`` (migrated on start)."""
     store = Store(db_url, experiment, seed=seed)
-    app = FastAPI(title="virtualtools experiment", version="1", docs_url=None, redoc_url=None)
+
+    @asynccontextmanager
+    async def lifespan(_app):
+        yield
+        store.close()
+
+    app = FastAPI(title="virtualtools experiment", version="1", docs_url=None, redoc_url=None, lifespan=lifespan)
     app.state.store = store
     app.add_middleware(BodyLimit)
 
@@ -85,10 +92,6 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
             loc = ".".join(str(p) for p in err["loc"] if p != "body")
             parts.append(f"{loc or 'body'}: {err['msg']}")
         return JSONResponse({"detail": "; ".join(parts)}, status_code=422)
-
-    @app.on_event("shutdown")
-    def _close():
-        store.close()
 
     # -- the page -----------------------------------------------------------------------------
 

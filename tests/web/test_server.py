@@ -1,0 +1,139 @@
+"""The server through FastAPI's TestClient: the participant API, hostile requests (always a
+4xx with a message, never a 5xx), the admin's token, the exports, the command line."""
+
+from __future__ import annotations
+
+import copy
+import csv
+import io
+import json
+import random
+
+import pytest
+from fastapi.testclient import TestClient
+
+from scripted import HttpTransport, Participant
+from virtualtools.web import export
+from virtualtools.web.server import MAX_BODY, create_app
+
+ADMIN = "secret-admin"
+
+
+@pytest.fixture
+def client(tmp_path, quick_experiment):
+    app = create_app(quick_experiment, str(tmp_path / "e.db"), admin_token=ADMIN, seed=1)
+    with TestClient(app, raise_server_exceptions=False) as c:
+        yield c
+
+
+def admin(c, path, **kw):
+    return c.get(path, headers={"Authorization": f"Bearer {ADMIN}"}, **kw)
+
+
+def test_the_page_the_core_and_the_schema_are_served(client):
+    assert client.get("/").status_code == 200
+    assert "VTCore" in client.get("/vtcore.js").text
+    paths = client.get("/openapi.json").json()["paths"]
+    assert {"/api/session", "/api/session/{session_id}/events", "/admin/export.csv"} <= set(paths)
+
+
+def test_hostile_requests_get_a_4xx_with_a_message(client):
+    p = Participant(HttpTransport(client), "H1")
+    other = Participant(HttpTransport(client), "H2")
+    url = f"/api/session/{p.sid}/events"
+    tok = {"X-Session-Token": p.token}
+    cases = [
+        (client.post(url, content=b"{not json", headers={**tok, "Content-Type": "application/json"}), 422),
+        (client.post(url, json=[1, 2, 3], headers=tok), 422),
+        (client.post(url, json={"seq": 1.5, "type": "heartbeat"}, headers=tok), 422),
+        (client.post(url, json={"seq": -1, "type": "heartbeat"}, headers=tok), 422),
+        (client.post(url, json={"seq": 0, "type": "heartbeat", "extra": 1}, headers=tok), 422),
+        (client.post(url, json={"seq": 0, "type": "heartbeat", "payload": {"x": "a" * 9000}}, headers=tok), 422),
+        (client.post(url, content=b"x" * (MAX_BODY + 1), headers=tok), 413),
+        (client.post(url, json={"seq": 0, "type": "heartbeat"}), 403),
+        (client.post(url, json={"seq": 0, "type": "heartbeat"}, headers={"X-Session-Token": other.token}), 403),
+        (client.post("/api/session/nope/events", json={"seq": 0, "type": "heartbeat"}, headers=tok), 404),
+        (
+            client.post(
+                url,
+                json={
+                    "seq": 0,
+                    "type": "placement",
+                    "payload": {"level": "Atlantis", "tool": "obj1", "x": 1, "y": 1, "legal": True},
+                },
+                headers=tok,
+            ),
+            404,
+        ),
+        (client.post(url, json={"seq": 3, "type": "heartbeat"}, headers=tok), 409),
+        (client.post("/api/session", json={"PROLIFIC_PID": "a b", "STUDY_ID": "s", "SESSION_ID": "x"}), 422),
+        (client.post("/api/session", json={"PROLIFIC_PID": "a"}), 422),
+        (client.get(f"/api/session/{p.sid}/state"), 403),
+    ]
+    for r, want in cases:
+        assert r.status_code == want, (r.request.url, r.status_code, r.text)
+        assert isinstance(r.json()["detail"], str) and r.json()["detail"]
+    assert client.post(url, json={"seq": 3, "type": "heartbeat"}, headers=tok).json()["expected"] == 0
+
+
+def test_random_garbage_never_gets_a_5xx(client):
+    p = Participant(HttpTransport(client), "G1")
+    rng = random.Random(11)
+    atoms = [None, True, -1, 0, 2**70, 1e308, "", "x" * 50, [], {}, {"level": "Bridge_A"}, "placement", "consent"]
+    keys = ["seq", "type", "client_ms", "payload", "level", "tool", "x", "y", "legal", "agree", "version"]
+
+    def value(depth=0):
+        if depth < 2 and rng.random() < 0.3:
+            return {rng.choice(keys): value(depth + 1) for _ in range(rng.randint(0, 4))}
+        return copy.deepcopy(rng.choice(atoms))
+
+    for i in range(150):
+        body = value()
+        if isinstance(body, dict) and rng.random() < 0.5:
+            body["payload"] = {k: value(1) for k in rng.sample(keys, 4)}
+        path = rng.choice([f"/api/session/{p.sid}/events", f"/api/session/{p.sid}/complete", "/api/session"])
+        r = client.post(
+            path, content=json.dumps(body), headers={"X-Session-Token": p.token, "Content-Type": "application/json"}
+        )
+        assert r.status_code < 500, (i, body, r.text)
+
+
+def test_admin_needs_the_token_and_exports_the_published_columns(client):
+    p = Participant(HttpTransport(client), "A1")
+    p.send("consent", {"agree": True, "version": "1"})
+    p.send("instructions_done")
+    p.place("obj1", 300.0, 400.0, False, 700)
+    for path in ("/admin", "/admin/export.csv", "/admin/events.csv", "/admin/sessions.csv", "/admin/participants"):
+        assert client.get(path).status_code == 403
+        assert client.get(path, params={"token": "wrong"}).status_code == 403
+        assert admin(client, path).status_code == 200
+    assert "Subj_1" in client.get("/admin", params={"token": ADMIN}).text
+    header = next(csv.reader(io.StringIO(admin(client, "/admin/export.csv").text)))
+    assert header == export.PUBLISHED + export.EXTRA
+    events = list(csv.DictReader(io.StringIO(admin(client, "/admin/events.csv").text)))
+    assert [e["type"] for e in events] == ["consent", "instructions_done", "placement"]
+    assert "A1" not in admin(client, "/admin/export.csv").text
+    assert client.delete("/admin/participants/Subj_1").status_code == 403
+    r = client.delete("/admin/participants/Subj_1", headers={"Authorization": f"Bearer {ADMIN}"})
+    assert r.status_code == 200 and r.json()["events_deleted"] == 3
+    assert "delete_participant" in admin(client, "/admin/audit.csv").text
+    assert list(csv.DictReader(io.StringIO(admin(client, "/admin/events.csv").text))) == []
+
+
+def test_vtools_export_writes_the_three_files(tmp_path, quick_config, quick_experiment):
+    from typer.testing import CliRunner
+
+    from virtualtools.cli import app
+    from virtualtools.web.store import Store
+
+    db = str(tmp_path / "e.db")
+    s = Store(db, quick_experiment)
+    p = Participant(__import__("scripted").StoreTransport(s), "E1")
+    p.through_practice(0.35)
+    s.close()
+    out = tmp_path / "out" / "data.csv"
+    r = CliRunner().invoke(app, ["export", "--db", db, "--out", str(out), "--experiment", str(quick_config)])
+    assert r.exit_code == 0, r.output
+    assert out.read_text().splitlines()[0].split(",")[:10] == export.PUBLISHED
+    assert len(list(csv.DictReader(open(tmp_path / "out" / "events.csv")))) == p.seq
+    assert list(csv.DictReader(open(tmp_path / "out" / "sessions.csv")))[0]["pseudonym"] == "Subj_1"
