@@ -9,7 +9,6 @@ import sys
 import time
 
 import httpx
-
 from pgserver import free_port
 
 ADMIN = "test-admin-token"

@@ -11,7 +11,6 @@ import time
 
 import httpx
 import pytest
-
 from scripted import HttpTransport, Participant
 from serverproc import ADMIN, ServerProcess
 

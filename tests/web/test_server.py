@@ -11,8 +11,8 @@ import random
 
 import pytest
 from fastapi.testclient import TestClient
-
 from scripted import HttpTransport, Participant
+
 from virtualtools.web import export
 from virtualtools.web.server import MAX_BODY, create_app
 
