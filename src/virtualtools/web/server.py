@@ -99,6 +99,10 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
     def index():
         return FileResponse(STATIC / "index.html", headers={"Cache-Control": "no-store"})
 
+    @app.get("/favicon.ico", include_in_schema=False)
+    def favicon():
+        return Response(status_code=204)
+
     @app.get("/vtcore.js", include_in_schema=False)
     def core():
         return FileResponse(bundle_path(), media_type="text/javascript")

@@ -1,0 +1,234 @@
+// The procedure (S1.1), driven by the server's state: consent, instructions, playground,
+// practice, main levels, debrief, completion code. Every action goes through the outbox; moving
+// on waits until everything is acknowledged ("saving…"). A reload resumes the same stage and
+// level, the level's clock still running.
+'use strict';
+
+const $ = (sel) => document.querySelector(sel);
+const params = new URLSearchParams(location.search);
+const app = { sent: [], outbox: null, sid: null, token: null, state: null, game: null, t0: 0, base: 0, timer: null };
+window.vtApp = app;
+
+function el(tag, attrs, ...kids) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs || {})) {
+    if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else if (v !== false && v !== null && v !== undefined) e.setAttribute(k, v === true ? '' : v);
+  }
+  for (const k of kids) e.append(k);
+  return e;
+}
+
+function setSaving(n) {
+  $('#saving').hidden = n === 0;
+  document.querySelectorAll('button.moveon').forEach((b) => (b.dataset.saving = n > 0 ? '1' : ''));
+  document.querySelectorAll('button.moveon').forEach(refreshButton);
+}
+
+function refreshButton(b) {
+  b.disabled = b.dataset.saving === '1' || b.dataset.blocked === '1';
+}
+
+// Milliseconds since the current level started (the server's clock at load, then ours).
+function levelMs() {
+  return Math.round(app.base + (performance.now() - app.t0));
+}
+
+function send(type, payload, ms) {
+  // What this page sent, for tests and debugging (the outbox holds only the unacknowledged).
+  app.sent.push({ type, payload });
+  return app.outbox.push(type, payload, ms === undefined ? levelMs() : ms);
+}
+
+async function api(path, body) {
+  const r = await fetch(path, {
+    method: body === undefined ? 'GET' : 'POST',
+    headers: { 'Content-Type': 'application/json', 'X-Session-Token': app.token || '' },
+    body: body === undefined ? undefined : JSON.stringify(body),
+  });
+  const data = await r.json().catch(() => ({}));
+  if (!r.ok) throw new Error(data.detail || `HTTP ${r.status}`);
+  return data;
+}
+
+async function refresh() {
+  await app.outbox.flushed();
+  app.state = await api(`/api/session/${app.sid}/state`);
+  render();
+}
+
+// Send, wait until stored, then ask the server where we are.
+async function moveOn(type, payload) {
+  const ack = await send(type, payload);
+  await refresh();
+  return ack;
+}
+
+function textPage(title, text, buttons) {
+  const main = $('#main');
+  main.replaceChildren(el('div', { class: 'text' }, el('h2', {}, title), el('p', {}, text), el('div', {}, ...buttons)));
+}
+
+function moveonButton(label, onclick, id) {
+  const b = el('button', { class: 'moveon', id, onclick: async () => { b.disabled = true; await onclick(); } }, label);
+  b.dataset.saving = app.outbox.pending() ? '1' : '';
+  refreshButton(b);
+  return b;
+}
+
+function render() {
+  const st = app.state;
+  if (app.game) app.game.destroy(), (app.game = null);
+  clearInterval(app.timer);
+  app.t0 = performance.now();
+  app.base = st.elapsed_ms;
+  const p = st.progress;
+  $('#progress').textContent = st.stage === 'main' ? `Level ${p.main_done + 1} of ${p.main_total}` : '';
+  $('#main').dataset.stage = st.stage;
+  const t = st.texts;
+  if (st.stage === 'consent') {
+    textPage('Consent', t.consent, [
+      moveonButton('I agree', () => moveOn('consent', { agree: true, version: t.consent_version }), 'agree'),
+      moveonButton('I do not agree', () => moveOn('consent', { agree: false, version: t.consent_version }), 'disagree'),
+    ]);
+  } else if (st.stage === 'instructions') {
+    textPage('How to play', t.instructions, [moveonButton('Start the playground', () => moveOn('instructions_done'), 'continue')]);
+  } else if (st.stage === 'debrief') {
+    textPage('Thank you', t.debrief, [moveonButton('Finish', () => moveOn('debrief_done'), 'finish')]);
+  } else if (st.stage === 'end') {
+    finish();
+  } else {
+    playLevel(st);
+  }
+}
+
+function playLevel(st) {
+  const main = $('#main');
+  const goalText = st.stage === 'playground' ? 'Playground: there is no goal. Try the tools.' : st.level_json.sucText || 'Get the red object into the green area.';
+  const title = st.stage === 'practice' ? 'Practice: ' : '';
+  const timer = el('span', { class: 'timer', id: 'timer' });
+  const note = el('div', { class: 'note', id: 'note' });
+  const next = moveonButton('Next level', () => advance(), 'next');
+  const reset = el('button', { id: 'reset', onclick: () => app.game.reset() }, 'Reset');
+  const holder = el('div', {});
+  main.replaceChildren(el('div', { class: 'game' }, el('div', { class: 'bar' }, el('span', { class: 'goal' }, title + goalText), timer), holder, el('div', { class: 'bar' }, reset, next), note));
+  const local = { attempts: st.attempts, solved: st.solved };
+  const update = () => {
+    const s = levelMs() / 1000;
+    const limit = st.time_limit_s;
+    timer.textContent = limit ? `${fmt(s)} / ${fmt(limit)}` : fmt(s);
+    let ok;
+    if (st.stage === 'playground') ok = s >= st.playground.min_seconds && local.attempts >= st.playground.min_placements;
+    else ok = local.solved || s >= limit;
+    next.dataset.blocked = ok ? '' : '1';
+    if (st.stage === 'practice' && !local.solved && s >= limit) next.textContent = 'End the study';
+    refreshButton(next);
+  };
+  app.game = new Game(holder, {
+    level: st.level_json,
+    speed: params.get('speed'),
+    pointerTypes: params.get('touch') === '1' ? ['mouse', 'pen', 'touch'] : ['mouse', 'pen'],
+    onPlace: (tool, x, y, success) => {
+      local.attempts++;
+      note.textContent = '';
+      note.className = 'note';
+      send('placement', { level: st.level, tool, x, y, legal: true, success });
+      if (success) local.solved = true;
+      update();
+    },
+    onIllegal: (tool, x, y, reason) => {
+      note.className = 'note';
+      note.textContent = "You can't place the tool there.";
+      send('illegal_click', { level: st.level, tool, x, y, legal: false, success: null });
+    },
+    onReset: () => {
+      note.textContent = '';
+      send('reset', { level: st.level });
+    },
+    onSuccess: () => {
+      note.className = 'note success';
+      note.textContent = st.stage === 'playground' ? '' : 'Success! You can go on to the next level.';
+      send('success_seen', { level: st.level });
+    },
+  });
+  update();
+  app.timer = setInterval(update, 250);
+}
+
+function fmt(s) {
+  const m = Math.floor(s / 60);
+  const r = Math.floor(s % 60);
+  return `${m}:${String(r).padStart(2, '0')}`;
+}
+
+async function advance() {
+  const ack = await send('advance', { level: app.state.level });
+  if (ack && ack.accepted === false) $('#note').textContent = ack.reason;
+  await refresh();
+}
+
+async function finish() {
+  await app.outbox.flushed();
+  let done;
+  for (;;) {
+    try {
+      done = await api(`/api/session/${app.sid}/complete`, { next_seq: app.outbox.nextSeq });
+      break;
+    } catch (e) {
+      await new Promise((r) => setTimeout(r, 1000));
+      await app.outbox.flushed();
+    }
+  }
+  const titles = { completed: 'All done', no_consent: 'No consent given', withdrawn: 'You have withdrawn', screened_out: 'The study has ended' };
+  const link = el('a', { href: done.redirect, id: 'redirect' }, 'Return to Prolific');
+  $('#main').replaceChildren(
+    el('div', { class: 'text', id: 'done' }, el('h2', {}, titles[done.status] || 'Done'), el('p', {}, 'Your completion code: ', el('span', { class: 'code', id: 'code' }, done.code)), el('p', {}, link)),
+  );
+  $('#withdraw').hidden = true;
+  if (params.get('noredirect') !== '1') setTimeout(() => (location.href = done.redirect), 5000);
+}
+
+function context() {
+  const pointer = matchMedia('(pointer: coarse)').matches ? 'coarse' : matchMedia('(pointer: fine)').matches ? 'fine' : 'none';
+  return {
+    screen: [screen.width, screen.height],
+    window: [window.innerWidth, window.innerHeight],
+    dpr: window.devicePixelRatio || 1,
+    pointer,
+    ua: navigator.userAgent.slice(0, 400),
+  };
+}
+
+function checkSize() {
+  $('#toosmall').hidden = window.innerWidth >= 640 && window.innerHeight >= 480;
+}
+
+async function main() {
+  const pid = params.get('PROLIFIC_PID');
+  const study = params.get('STUDY_ID');
+  const session = params.get('SESSION_ID');
+  if (!pid || !study || !session) {
+    textPage('Missing study link', 'This page must be opened from the study link (it needs PROLIFIC_PID, STUDY_ID and SESSION_ID).', []);
+    return;
+  }
+  const start = await api('/api/session', { PROLIFIC_PID: pid, STUDY_ID: study, SESSION_ID: session });
+  app.sid = start.session_id;
+  app.token = start.token;
+  app.outbox = new Outbox(app.sid, app.token, start.state.next_seq, setSaving);
+  app.t0 = performance.now();
+  app.base = start.state.elapsed_ms;
+  send('context', context());
+  for (const type of ['focus', 'blur']) window.addEventListener(type, () => send(type, {}));
+  document.addEventListener('visibilitychange', () => send('visibility', { state: document.visibilityState }));
+  window.addEventListener('resize', () => checkSize());
+  setInterval(() => send('heartbeat', {}), 30000);
+  checkSize();
+  $('#withdraw').addEventListener('click', async (e) => {
+    e.preventDefault();
+    if (!confirm('Withdraw from the study? Your data so far is kept unless you ask for it to be deleted.')) return;
+    await moveOn('withdraw');
+  });
+  await refresh();
+}
+
+main().catch((e) => textPage('Something went wrong', String(e.message || e), []));

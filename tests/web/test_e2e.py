@@ -1,0 +1,221 @@
+"""End to end: a scripted participant in Debian's chromium (Playwright) goes through consent,
+instructions, the playground, both practice levels and three main levels, clicking at known
+world positions (a success, a failure, an illegal click refused), resets, reloads mid-level and
+resumes, finishes and sees the completion code. Then the export is checked against what it did,
+and the server's simulated outcome against the page's, for every placement.
+
+Screenshots go to a temporary folder, or to $VTOOLS_SCREENSHOTS (docs/screenshots) if set."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import shutil
+from pathlib import Path
+
+import httpx
+import pytest
+from serverproc import ADMIN, ServerProcess
+
+from virtualtools import check_placement, load_level, simulate
+from virtualtools.web.experiment import SUITE
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+PRACTICE = {"Practice_1": ("obj1", 360, 190), "Practice_2": ("obj1", 240, 400)}
+TOOL_INDEX = {"obj1": 0, "obj2": 1, "obj3": 2}
+
+
+@pytest.fixture
+def server(tmp_path):
+    cfg = {
+        "name": "e2e",
+        "levels": [str(SUITE / f"{n}.json") for n in ("Bridge_A", "Bridge_B", "CupCart", "Ledge", "Ledge_B")],
+        "playground": {"min_seconds": 1, "min_placements": 2},
+        "practice": {"time_limit_s": 120},
+        "time_limit_s": 4,
+    }
+    (tmp_path / "e2e.json").write_text(json.dumps(cfg))
+    srv = ServerProcess(str(tmp_path / "e2e.db"), tmp_path / "e2e.json").start()
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture
+def browser():
+    if CHROMIUM is None:
+        pytest.skip("Debian's chromium is not installed (make setup installs it)")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        yield b
+        b.close()
+
+
+class Player:
+    """Drives the page like a person: clicks on tool boxes and world positions."""
+
+    def __init__(self, page, shots: Path):
+        self.page = page
+        self.shots = shots
+        self.done: list[tuple] = []  # (level, tool, x, y, legal, page's success)
+
+    def shot(self, name):
+        self.page.screenshot(path=str(self.shots / f"{name}.png"))
+
+    def level(self):
+        return self.page.evaluate("vtApp.state.level")
+
+    def click_world(self, tool, x, y):
+        self.page.mouse.click(*self.page.evaluate(f"vtApp.game.toolPoint({TOOL_INDEX[tool]})"))
+        px, py = self.page.evaluate(f"vtApp.game.clientPoint({x}, {y})")
+        self.page.mouse.move(px, py)
+        self.page.mouse.click(px, py)
+
+    def place(self, tool, x, y):
+        """Click tool then (x, y); returns the event the page sent (placement or illegal_click)."""
+        n = self.page.evaluate("vtApp.sent.length")
+        self.click_world(tool, x, y)
+        self.page.wait_for_function(f"vtApp.sent.length > {n}")
+        ev = self.page.evaluate(f"vtApp.sent[{n}]")
+        p = ev["payload"]
+        assert (p["tool"], p["x"], p["y"]) == (tool, x, y), ev
+        self.done.append((self.level(), tool, x, y, ev["type"] == "placement", p["success"]))
+        return ev
+
+    def wait_saved(self):
+        self.page.wait_for_function("vtApp.outbox.pending() === 0", timeout=20000)
+
+    def next(self):
+        self.page.wait_for_selector("#next:not([disabled])", timeout=20000)
+        stage_index = self.page.evaluate("vtApp.state.stage_index")
+        self.page.click("#next")
+        self.page.wait_for_function(f"vtApp.state.stage_index > {stage_index}", timeout=20000)
+
+
+def illegal_spot(level):
+    """The illegal position (overlapping an object) nearest the middle of the scene."""
+    spots = sorted(
+        ((x, y) for x in range(20, 600, 20) for y in range(20, 600, 20)),
+        key=lambda p: (p[0] - 300) ** 2 + (p[1] - 300) ** 2,
+    )
+    return next(p for p in spots if not check_placement(level, "obj1", p).legal)
+
+
+def test_a_participant_plays_through_and_the_export_matches(server, browser, tmp_path):
+    shots = Path(os.environ.get("VTOOLS_SCREENSHOTS") or tmp_path)
+    shots.mkdir(parents=True, exist_ok=True)
+    page = browser.new_page(viewport={"width": 1100, "height": 800})
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(server.url + "/?PROLIFIC_PID=E2E1&STUDY_ID=STUDY&SESSION_ID=S1&noredirect=1&speed=8")
+    me = Player(page, shots)
+
+    page.wait_for_selector("#agree")
+    me.shot("1-consent")
+    page.click("#agree")
+    page.wait_for_selector("#continue")
+    me.shot("2-instructions")
+    page.click("#continue")
+
+    # The playground: two placements, at least a second.
+    page.wait_for_selector("#scene")
+    assert me.level() == "Playground"
+    me.place("obj1", 300, 400)
+    page.wait_for_timeout(600)
+    me.shot("3-playground")
+    page.click("#reset")
+    me.place("obj2", 100, 450)
+    me.next()
+
+    for name in ("Practice_1", "Practice_2"):
+        assert me.level() == name
+        ev = me.place(*PRACTICE[name])
+        assert ev["payload"]["success"] is True
+        page.wait_for_selector(".note.success", timeout=20000)
+        if name == "Practice_1":
+            me.shot("4-practice-solved")
+        me.next()
+
+    # Three main levels: an illegal click refused, a failure, reset, a reload, a success;
+    # a success; a failure and moving on once the time limit has passed.
+    seen = []
+    for i in range(3):
+        name = me.level()
+        seen.append(name)
+        level = load_level(SUITE / f"{name}.json")
+        meta = level.extra["meta"]
+        good, bad = meta["solutions"][0], meta["failures"][0]
+        if i == 0:
+            me.shot("5-level")
+            x, y = illegal_spot(level)
+            page.mouse.click(*page.evaluate("vtApp.game.toolPoint(0)"))
+            page.mouse.move(*page.evaluate(f"vtApp.game.clientPoint({x}, {y})"))
+            me.shot("6-ghost-illegal")
+            ev = me.place("obj1", x, y)
+            assert ev["type"] == "illegal_click" and page.evaluate("vtApp.game.run") is None
+            assert "can't place" in page.inner_text("#note")
+        if i in (0, 2):
+            ev = me.place(bad["tool"], *[round(v) for v in bad["position"]])
+            assert ev["type"] == "placement" and ev["payload"]["success"] is False
+            page.wait_for_timeout(800)
+            page.click("#reset")
+        if i == 0:
+            me.wait_saved()
+            before = page.evaluate("vtApp.state.elapsed_ms + (performance.now() - vtApp.t0)")
+            page.reload()
+            page.wait_for_selector("#scene")
+            assert me.level() == name
+            # The clock kept running through the reload.
+            assert page.evaluate("vtApp.state.elapsed_ms") >= before
+            assert page.evaluate("vtApp.state.attempts") == 1
+        if i in (0, 1):
+            ev = me.place(good["tool"], *[round(v) for v in good["position"]])
+            assert ev["payload"]["success"] is True
+            page.wait_for_selector(".note.success", timeout=30000)
+            if i == 0:
+                me.shot("7-success")
+        me.next()
+
+    page.wait_for_selector("#finish")
+    me.shot("8-debrief")
+    page.click("#finish")
+    page.wait_for_selector("#code")
+    me.shot("9-completion-code")
+    assert page.inner_text("#code") == "C1COMPLETE"
+    assert not errors, errors
+
+    auth = {"Authorization": f"Bearer {ADMIN}"}
+    rows = list(csv.DictReader(io.StringIO(httpx.get(server.url + "/admin/export.csv", headers=auth).text)))
+    mine = [d for d in me.done if d[0] in seen and d[4]]
+    assert [(r["Trial"], r["Tool"], float(r["PosX"]), float(r["PosY"])) for r in rows] == [
+        (d[0], d[1], d[2], d[3]) for d in mine
+    ]
+    assert [int(r["AttemptNum"]) for r in rows] == [0, 1, 0, 0]
+    assert [r["SuccessTrial"] for r in rows] == ["True", "True", "True", "False"]
+    for r, d in zip(rows, mine):
+        assert r["ID"] == "Subj_1" and r["stage"] == "main"
+        assert r["client_success"] == str(d[5]) == r["server_success"] == r["SuccessPlace"]
+        assert r["outcomes_match"] == "True"
+        want = simulate(
+            load_level(SUITE / f"{r['Trial']}.json"), r["Tool"], (float(r["PosX"]), float(r["PosY"]))
+        ).success
+        assert r["server_success"] == str(want)
+    # Every placement the page made, practice and illegal clicks included: server == page.
+    events = list(csv.DictReader(io.StringIO(httpx.get(server.url + "/admin/events.csv", headers=auth).text)))
+    acks = [json.loads(e["ack"]) for e in events if e["type"] in ("placement", "illegal_click")]
+    assert len(acks) == len(me.done) and all(a["match"] for a in acks)
+    assert [e["seq"] for e in events] == [str(i) for i in range(len(events))]
+    assert {"reset", "success_seen", "context", "advance"} <= {e["type"] for e in events}
