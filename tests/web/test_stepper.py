@@ -35,12 +35,22 @@ def test_the_stepped_run_gives_the_simulated_outcome():
         meta = level.extra.get("meta", {})
         cases = meta.get("solutions", [])[:1] + meta.get("failures", [])[:1]
         if f.parent == BUNDLED:
-            cases = [{"tool": "obj1", "position": [360.0, 190.0] if "1" in f.stem else [240.0, 400.0]}, {"tool": "obj2", "position": [100.0, 500.0]}]
+            cases = [
+                {"tool": "obj1", "position": [360.0, 190.0] if "1" in f.stem else [240.0, 400.0]},
+                {"tool": "obj2", "position": [100.0, 500.0]},
+            ]
         for c in cases:
             o = simulate(level, c["tool"], c["position"])
             jobs.append([json.loads(level.to_json()), c["tool"], c["position"]])
             want.append([o.legal, o.success, o.time if o.success else None, True])
-    r = subprocess.run([node_executable(), "-e", SCRIPT, str(bundle_path())], input=json.dumps(jobs), capture_output=True, text=True, timeout=120, check=True)
+    r = subprocess.run(
+        [node_executable(), "-e", SCRIPT, str(bundle_path())],
+        input=json.dumps(jobs),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
     got = json.loads(r.stdout)
     assert got == want
     assert sum(w[1] for w in want) >= len(files)  # the solutions do solve

@@ -120,12 +120,15 @@ class Experiment:
         return self.levels[name]
 
 
-def _merge(base: dict[str, Any], over: dict[str, Any], where: str) -> dict[str, Any]:
+def _merge(base: dict[str, Any], over: dict[str, Any], where: str, at: str = "") -> dict[str, Any]:
     out = dict(base)
     for k, v in over.items():
+        field = f"{at}{k}"
         if k not in base:
-            raise ExperimentError(f"{where}: unknown field {k!r}; expected one of {sorted(base)}")
-        out[k] = _merge(base[k], v, f"{where}.{k}") if isinstance(base[k], dict) and isinstance(v, dict) else v
+            raise ExperimentError(f"{where}: {field}: unknown field; expected one of {sorted(base)}")
+        if isinstance(base[k], dict) and not isinstance(v, dict):
+            raise ExperimentError(f"{where}: {field}: expected a mapping, found {type(v).__name__}")
+        out[k] = _merge(base[k], v, where, field + ".") if isinstance(base[k], dict) else v
     return out
 
 
@@ -179,9 +182,18 @@ def load_experiment(path: str | Path | None = None) -> Experiment:
         raise ExperimentError(f"{where}: design: expected 'paper', 'all' or 'fixed', found {cfg['design']!r}")
     if cfg["resume"] not in ("continue", "refuse"):
         raise ExperimentError(f"{where}: resume: expected 'continue' or 'refuse', found {cfg['resume']!r}")
-    for key in ("time_limit_s",):
-        if not isinstance(cfg[key], (int, float)) or cfg[key] <= 0:
-            raise ExperimentError(f"{where}: {key}: expected a positive number of seconds, found {cfg[key]!r}")
+    numbers = [("time_limit_s", cfg["time_limit_s"]), ("practice.time_limit_s", cfg["practice"]["time_limit_s"])]
+    numbers += [("playground.min_seconds", cfg["playground"]["min_seconds"])]
+    numbers += [("playground.min_placements", cfg["playground"]["min_placements"])]
+    for key, v in numbers:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0 or (v == 0 and key.endswith("limit_s")):
+            raise ExperimentError(f"{where}: {key}: expected a positive number, found {v!r}")
+    for group in ("texts", "codes"):
+        for k, v in cfg[group].items():
+            if not isinstance(v, str):
+                raise ExperimentError(f"{where}: {group}.{k}: expected a string, found {v!r}")
+    if not isinstance(cfg["redirect"], str):
+        raise ExperimentError(f"{where}: redirect: expected a URL, found {cfg['redirect']!r}")
     exp = Experiment(cfg, engine=engine_version())
     specs = cfg["levels"] if isinstance(cfg["levels"], list) else [cfg["levels"]]
     for i, spec in enumerate(specs):
