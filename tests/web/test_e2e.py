@@ -88,8 +88,9 @@ class Player:
         """Click tool then (x, y); returns the event the page sent (placement or illegal_click)."""
         n = self.page.evaluate("vtApp.sent.length")
         self.click_world(tool, x, y)
-        self.page.wait_for_function(f"vtApp.sent.length > {n}")
-        ev = self.page.evaluate(f"vtApp.sent[{n}]")
+        find = f"vtApp.sent.slice({n}).find((e) => e.type === 'placement' || e.type === 'illegal_click')"
+        self.page.wait_for_function(f"!!{find}", timeout=5000)
+        ev = self.page.evaluate(find)
         p = ev["payload"]
         assert (p["tool"], p["x"], p["y"]) == (tool, x, y), ev
         self.done.append((self.level(), tool, x, y, ev["type"] == "placement", p["success"]))
@@ -219,3 +220,39 @@ def test_a_participant_plays_through_and_the_export_matches(server, browser, tmp
     assert len(acks) == len(me.done) and all(a["match"] for a in acks)
     assert [e["seq"] for e in events] == [str(i) for i in range(len(events))]
     assert {"reset", "success_seen", "context", "advance"} <= {e["type"] for e in events}
+
+
+def test_the_outbox_keeps_events_through_a_lost_connection_and_a_reload(server, browser):
+    page = browser.new_page(viewport={"width": 1100, "height": 800})
+    page.goto(server.url + "/?PROLIFIC_PID=E2E2&STUDY_ID=STUDY&SESSION_ID=S2&noredirect=1&speed=8")
+    page.wait_for_selector("#agree")
+    page.click("#agree")
+    page.wait_for_selector("#continue")
+    page.click("#continue")
+    page.wait_for_selector("#scene")
+    me = Player(page, Path("."))
+    # The connection drops: events wait in the outbox, "saving…" shows, moving on is blocked.
+    page.route("**/events", lambda route: route.abort())
+    me.place("obj1", 300, 400)
+    page.click("#reset")
+    me.place("obj2", 100, 450)
+    page.wait_for_selector("#saving:not([hidden])")
+    assert page.evaluate("vtApp.outbox.pending()") >= 2
+    stored = json.loads(page.evaluate("localStorage.getItem('vt-outbox-' + vtApp.sid)"))
+    assert [e["type"] for e in stored if e["type"] in ("placement", "reset")] == ["placement", "reset", "placement"]
+    page.wait_for_timeout(1100)
+    assert page.is_disabled("#next")
+    # A reload while offline: the page resends what was not acknowledged, in order.
+    page.unroute("**/events")
+    page.reload()
+    page.wait_for_selector("#scene")
+    page.wait_for_function("vtApp.outbox.pending() === 0", timeout=20000)
+    assert page.is_hidden("#saving")
+    me.next()
+    assert me.level() == "Practice_1"
+    auth = {"Authorization": f"Bearer {ADMIN}"}
+    events = list(csv.DictReader(io.StringIO(httpx.get(server.url + "/admin/events.csv", headers=auth).text)))
+    mine = [e for e in events if e["pseudonym"] == "Subj_1"]
+    assert [e["seq"] for e in mine] == [str(i) for i in range(len(mine))]
+    placed = [json.loads(e["payload"]) for e in mine if e["type"] == "placement"]
+    assert [(p["tool"], p["x"], p["y"]) for p in placed] == [("obj1", 300, 400), ("obj2", 100, 450)]
