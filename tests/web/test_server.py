@@ -66,6 +66,39 @@ def test_hostile_requests_get_a_4xx_with_a_message(client):
             404,
         ),
         (client.post(url, json={"seq": 3, "type": "heartbeat"}, headers=tok), 409),
+        (
+            client.post(url, content=b"[" * 30000 + b"]" * 30000, headers={**tok, "Content-Type": "application/json"}),
+            400,
+        ),
+        (client.post(url, content=b'{"seq":0,"type":"heartbeat"}', headers={**tok, "Content-Type": "text/plain"}), 422),
+        (
+            client.post(
+                url,
+                content=b'{"seq":99999999999999999999999,"type":"heartbeat"}',
+                headers={**tok, "Content-Type": "application/json"},
+            ),
+            422,
+        ),
+        (
+            client.post(
+                url,
+                content=b'{"seq":0,"type":"placement","payload":{"level":"Playground","tool":"obj1","x":NaN,"y":1,"legal":true}}',
+                headers={**tok, "Content-Type": "application/json"},
+            ),
+            422,
+        ),
+        (
+            client.post(
+                url,
+                json={
+                    "seq": 0,
+                    "type": "placement",
+                    "payload": {"level": "Playground", "tool": "hammer", "x": 1, "y": 1, "legal": True},
+                },
+                headers=tok,
+            ),
+            404,
+        ),
         (client.post("/api/session", json={"PROLIFIC_PID": "a b", "STUDY_ID": "s", "SESSION_ID": "x"}), 422),
         (client.post("/api/session", json={"PROLIFIC_PID": "a"}), 422),
         (client.get(f"/api/session/{p.sid}/state"), 403),
