@@ -256,3 +256,20 @@ def test_the_outbox_keeps_events_through_a_lost_connection_and_a_reload(server, 
     assert [e["seq"] for e in mine] == [str(i) for i in range(len(mine))]
     placed = [json.loads(e["payload"]) for e in mine if e["type"] == "placement"]
     assert [(p["tool"], p["x"], p["y"]) for p in placed] == [("obj1", 300, 400), ("obj2", 100, 450)]
+
+
+def test_the_replay_viewer_plays_a_placement_with_the_same_outcome(server, browser, tmp_path):
+    page = browser.new_page(viewport={"width": 1100, "height": 800})
+    page.goto(server.url + "/replay?level=CupCart&tool=obj3&x=170&y=530&speed=20")
+    page.wait_for_selector("#outcome.success", timeout=20000)
+    assert page.evaluate("vtReplay.outcome") is True
+    # A published-format file: a failure plays as one.
+    f = tmp_path / "p.csv"
+    f.write_text(
+        "ID,Trial,AttemptNum,Tool,PosX,PosY,Time,SuccessTrial,TrialOrder,SuccessPlace\nM1,CupCart,0,obj1,390.0,270.0,1,False,0,False\n"
+    )
+    page.set_input_files("#file", str(f))
+    page.wait_for_selector("#list option")
+    page.select_option("#list", "0")
+    page.wait_for_function("vtReplay.outcome === false")
+    assert page.evaluate("vtReplay.game.placed") == {"tool": "obj1", "x": 390, "y": 270}

@@ -136,11 +136,24 @@ def test_admin_needs_the_token_and_exports_the_published_columns(client):
     p.send("consent", {"agree": True, "version": "1"})
     p.send("instructions_done")
     p.place("obj1", 300.0, 400.0, False, 700)
-    for path in ("/admin", "/admin/export.csv", "/admin/events.csv", "/admin/sessions.csv", "/admin/participants"):
+    assert client.get("/api/levels/Nowhere").status_code == 404
+    assert client.get("/api/levels/CupCart").json()["world"]["gcond"]["type"]
+    assert client.get("/replay").status_code == 200
+    paths = (
+        "/admin",
+        "/admin/export.csv",
+        "/admin/events.csv",
+        "/admin/sessions.csv",
+        "/admin/participants",
+        "/admin/placements.json",
+    )
+    for path in paths:
         assert client.get(path).status_code == 403
         assert client.get(path, params={"token": "wrong"}).status_code == 403
         assert admin(client, path).status_code == 200
     assert "Subj_1" in client.get("/admin", params={"token": ADMIN}).text
+    (placed,) = admin(client, "/admin/placements.json").json()
+    assert (placed["Trial"], placed["stage"], placed["PosX"]) == ("Playground", "playground", 300.0)
     header = next(csv.reader(io.StringIO(admin(client, "/admin/export.csv").text)))
     assert header == export.PUBLISHED + export.EXTRA
     events = list(csv.DictReader(io.StringIO(admin(client, "/admin/events.csv").text)))

@@ -20,7 +20,7 @@ from fastapi.staticfiles import StaticFiles
 
 from ..world.bridge import bundle_path
 from . import export
-from .errors import Forbidden, WebError
+from .errors import Forbidden, NotFound, WebError
 from .experiment import Experiment
 from .schemas import CompleteRequest, EventIn, StartRequest, describe
 from .store import Store
@@ -132,6 +132,17 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         """The completion code, once the session has ended and all its events are stored."""
         return store.complete(session_id, x_session_token, req.next_seq)
 
+    @app.get("/api/levels/{name}")
+    def level(name: str) -> dict[str, Any]:
+        """A level of this experiment, in the level format (for the replay viewer)."""
+        if name not in experiment.levels:
+            raise NotFound(f"unknown level {name!r}; this experiment has {sorted(experiment.levels)}")
+        return json.loads(experiment.levels[name].level.to_json())
+
+    @app.get("/replay", include_in_schema=False)
+    def replay():
+        return FileResponse(STATIC / "replay.html", headers={"Cache-Control": "no-store"})
+
     # -- admin --------------------------------------------------------------------------------
 
     def check(request: Request) -> None:
@@ -157,6 +168,7 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         links = " · ".join(
             f'<a href="/admin/{n}.csv?token={tok}">{n}.csv</a>' for n in ("export", "events", "sessions", "audit")
         )
+        links += f' · <a href="/replay?token={tok}">replay</a>'
         return (
             "<!doctype html><meta charset=utf-8><title>Admin</title><h1>Participants</h1>"
             f"<p>{len(rows)} sessions · {links}</p><table border=1 cellpadding=4><tr><th>participant</th><th>study</th>"
@@ -167,6 +179,12 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
     def participants(request: Request) -> list[dict[str, Any]]:
         check(request)
         return export.session_rows(store)
+
+    @app.get("/admin/placements.json")
+    def placements(request: Request) -> list[dict[str, Any]]:
+        """Every recorded placement (all stages), for the replay viewer."""
+        check(request)
+        return export.placement_rows(store, stages=("playground", "practice", "main"))
 
     @app.get("/admin/export.csv")
     def export_csv(request: Request):
