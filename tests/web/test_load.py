@@ -11,10 +11,10 @@ from collections import Counter
 
 import httpx
 import pytest
-
 from scripted import HttpTransport, Participant
 from serverproc import ADMIN, ServerProcess
 from test_e2e import CHROMIUM, FLAGS, PRACTICE, Player
+
 from virtualtools import load_level
 from virtualtools.web.experiment import SUITE
 
