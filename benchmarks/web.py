@@ -4,6 +4,7 @@ each placing tools on its level; a placement's latency includes the server's re-
 the same core and the commit. A real `vtools serve` on 127.0.0.1, SQLite (or --db URL).
 
     .venv/bin/python benchmarks/web.py [--clients 100] [--placements 5] [--think 0] [--db URL]
+                                       [--event placement|heartbeat]
 
 --think S: each client waits a random (exponential, seeded) S seconds on average before each
 placement, as a participant does (the paper's: about 4.5 placements in a minute or so); 0 sends
@@ -31,6 +32,8 @@ from serverproc import ServerProcess  # noqa: E402
 
 from virtualtools import load_level  # noqa: E402
 from virtualtools.web.experiment import SUITE  # noqa: E402
+
+EVENT = "placement"
 
 
 def client(url: str, i: int, n: int, positions, think: float, lat: list[float], errors: list[str]) -> None:
@@ -64,9 +67,11 @@ def client(url: str, i: int, n: int, positions, think: float, lat: list[float], 
             if think:
                 time.sleep(rng.expovariate(1 / think))
             tool, (x, y) = positions[(i + k) % len(positions)]
-            dt, ack = send(
-                "placement", {"level": "Playground", "tool": tool, "x": x, "y": y, "legal": True, "success": False}
-            )
+            if EVENT == "heartbeat":
+                dt, ack = send("heartbeat", {"k": k})
+            else:
+                payload = {"level": "Playground", "tool": tool, "x": x, "y": y, "legal": True, "success": False}
+                dt, ack = send("placement", payload)
             if dt is not None:
                 lat.append(dt)
 
@@ -77,7 +82,12 @@ def main() -> None:
     ap.add_argument("--placements", type=int, default=5)
     ap.add_argument("--think", type=float, default=0.0)
     ap.add_argument("--db", default=None)
+    ap.add_argument(
+        "--event", choices=["placement", "heartbeat"], default="placement", help="heartbeat: the store alone"
+    )
     args = ap.parse_args()
+    global EVENT
+    EVENT = args.event
     level = load_level(Path(SUITE).parent.parent / "web" / "experiments" / "Playground.json")
     positions = [(t, (x, y)) for t in level.tools for x in (150, 300, 450) for y in (350, 450, 550)]
     with tempfile.TemporaryDirectory() as d:
@@ -103,6 +113,7 @@ def main() -> None:
     out = {
         "clients": args.clients,
         "think_s": args.think,
+        "event": args.event,
         "placements_recorded": len(lat),
         "errors": len(errors),
         "p50_ms": round(q[49] * 1000, 1),

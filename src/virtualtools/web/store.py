@@ -8,12 +8,13 @@ content) gets its original acknowledgement back; a seq beyond the next expected 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import random
 import secrets
+import threading
 import time
-from contextlib import contextmanager
 from typing import Any
 
 import sqlalchemy as sa
@@ -48,6 +49,9 @@ class Store:
         self.experiment = experiment
         self.engine = open_engine(url)
         self.Session = sessionmaker(self.engine, expire_on_commit=False)
+        # SQLite has one writer at a time; threads that queue here wake at once, where SQLite's
+        # own busy handler would have them sleep and poll (up to 100 ms a time).
+        self._lock = threading.Lock() if self.engine.dialect.name == "sqlite" else contextlib.nullcontext()
         self.secret = secret or self._secret()
         self._rng = random.Random(seed)
 
@@ -63,9 +67,9 @@ class Store:
     def close(self) -> None:
         self.engine.dispose()
 
-    @contextmanager
+    @contextlib.contextmanager
     def tx(self):
-        with self.Session.begin() as db:
+        with self._lock, self.Session.begin() as db:
             yield db
 
     # -- sessions -----------------------------------------------------------------------------
