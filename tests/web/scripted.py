@@ -18,7 +18,7 @@ class StoreTransport:
         self.store = store
 
     def start(self, pid, study="S1", session="X1"):
-        return 200, self.store.start({"PROLIFIC_PID": pid, "STUDY_ID": study, "SESSION_ID": session})
+        return self._call(self.store.start, {"PROLIFIC_PID": pid, "STUDY_ID": study, "SESSION_ID": session})
 
     def _call(self, f, *a):
         try:

@@ -273,3 +273,16 @@ def test_the_replay_viewer_plays_a_placement_with_the_same_outcome(server, brows
     page.select_option("#list", "0")
     page.wait_for_function("vtReplay.outcome === false")
     assert page.evaluate("vtReplay.game.placed") == {"tool": "obj1", "x": 390, "y": 270}
+
+
+def test_withdrawing_from_any_page_ends_with_the_withdrawal_code(server, browser):
+    page = browser.new_page(viewport={"width": 1100, "height": 800})
+    page.goto(server.url + "/?PROLIFIC_PID=E2E3&STUDY_ID=STUDY&SESSION_ID=S3&noredirect=1")
+    page.wait_for_selector("#agree")
+    page.click("#agree")
+    page.wait_for_selector("#continue")
+    page.on("dialog", lambda d: d.accept())
+    page.click("#withdraw")
+    page.wait_for_selector("#code")
+    assert page.inner_text("#code") == "C2WITHDRAWN"
+    assert "prolific" in page.get_attribute("#redirect", "href")

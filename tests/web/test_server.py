@@ -183,3 +183,12 @@ def test_vtools_export_writes_the_three_files(tmp_path, quick_config, quick_expe
     assert out.read_text().splitlines()[0].split(",")[:10] == export.PUBLISHED
     assert len(list(csv.DictReader(open(tmp_path / "out" / "events.csv")))) == p.seq
     assert list(csv.DictReader(open(tmp_path / "out" / "sessions.csv")))[0]["pseudonym"] == "Subj_1"
+
+
+def test_vtools_serve_is_a_command():
+    from typer.testing import CliRunner
+
+    from virtualtools.cli import app
+
+    r = CliRunner().invoke(app, ["serve", "--help"])
+    assert r.exit_code == 0 and "--experiment" in r.output and "--db" in r.output

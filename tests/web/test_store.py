@@ -208,3 +208,20 @@ def test_concurrent_participants_lose_nothing(store):
     for r in export.event_rows(store):
         by.setdefault(r["session_id"], []).append(r["seq"])
     assert all(by[p.sid] == list(range(11)) for p in people)
+
+
+def test_a_study_that_refuses_resuming_says_so(db_url, tmp_path):
+    import json
+
+    from virtualtools.web.experiment import load_experiment
+
+    p = tmp_path / "refuse.json"
+    p.write_text(json.dumps({"levels": [str(SUITE / "CupCart.json")], "resume": "refuse"}))
+    s = Store(db_url, load_experiment(p))
+    try:
+        t = StoreTransport(s)
+        Participant(t, "R1")
+        status, body = t.start("R1")
+        assert status == 409 and "resum" in body["detail"]
+    finally:
+        s.close()
