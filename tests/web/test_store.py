@@ -225,3 +225,20 @@ def test_a_study_that_refuses_resuming_says_so(db_url, tmp_path):
         assert status == 409 and "resum" in body["detail"]
     finally:
         s.close()
+
+
+def test_the_migrations_build_exactly_the_models_schema(db_url):
+    from alembic.autogenerate import compare_metadata
+    from alembic.migration import MigrationContext
+
+    from virtualtools.web.db import migrate, open_engine
+    from virtualtools.web.models import Base
+
+    engine = open_engine(db_url)
+    try:
+        migrate(engine)  # a second run finds nothing to do
+        with engine.connect() as conn:
+            assert compare_metadata(MigrationContext.configure(conn), Base.metadata) == []
+            assert conn.execute(sa.text("select version_num from alembic_version")).scalar() == "0001"
+    finally:
+        engine.dispose()
