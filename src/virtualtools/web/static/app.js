@@ -85,6 +85,7 @@ function render() {
   const p = st.progress;
   $('#progress').textContent = st.stage === 'main' ? `Level ${p.main_done + 1} of ${p.main_total}` : '';
   $('#main').dataset.stage = st.stage;
+  $('#title').textContent = st.texts.title;
   const t = st.texts;
   if (st.stage === 'consent') {
     textPage('Consent', t.consent, [
@@ -196,6 +197,9 @@ function context() {
     dpr: window.devicePixelRatio || 1,
     pointer,
     ua: navigator.userAgent.slice(0, 400),
+    // Piloting options in the URL, recorded so that such sessions can be excluded.
+    speed: Number(params.get('speed')) || 1,
+    touch: params.get('touch') === '1',
   };
 }
 
