@@ -286,3 +286,25 @@ def test_withdrawing_from_any_page_ends_with_the_withdrawal_code(server, browser
     page.wait_for_selector("#code")
     assert page.inner_text("#code") == "C2WITHDRAWN"
     assert "prolific" in page.get_attribute("#redirect", "href")
+
+
+def test_world_positions_are_exact_at_another_pixel_ratio_and_window_size(server, browser):
+    ctx = browser.new_context(viewport={"width": 760, "height": 560}, device_scale_factor=2)
+    page = ctx.new_page()
+    page.goto(server.url + "/?PROLIFIC_PID=E2E4&STUDY_ID=STUDY&SESSION_ID=S4&noredirect=1&speed=20")
+    page.wait_for_selector("#agree")
+    page.click("#agree")
+    page.wait_for_selector("#continue")
+    page.click("#continue")
+    page.wait_for_selector("#scene")
+    assert page.evaluate("vtApp.game.canvas.width") == 2 * round(
+        page.evaluate("vtApp.game.canvas.getBoundingClientRect().width")
+    )
+    me = Player(page, Path("."))
+    for tool, x, y in (("obj1", 301, 399), ("obj3", 77, 523), ("obj2", 555, 321)):
+        assert me.place(tool, x, y)["payload"]["x"] == x
+        page.click("#reset")
+    assert page.is_hidden("#toosmall")
+    page.set_viewport_size({"width": 500, "height": 400})
+    page.wait_for_selector("#toosmall", state="visible")
+    ctx.close()
