@@ -186,6 +186,7 @@ async function finish() {
     el('div', { class: 'text', id: 'done' }, el('h2', {}, titles[done.status] || 'Done'), el('p', {}, 'Your completion code: ', el('span', { class: 'code', id: 'code' }, done.code)), el('p', {}, link)),
   );
   $('#withdraw').hidden = true;
+  clearInterval(app.heartbeat);
   if (params.get('noredirect') !== '1') setTimeout(() => (location.href = done.redirect), 5000);
 }
 
@@ -225,7 +226,7 @@ async function main() {
   for (const type of ['focus', 'blur']) window.addEventListener(type, () => send(type, {}));
   document.addEventListener('visibilitychange', () => send('visibility', { state: document.visibilityState }));
   window.addEventListener('resize', () => checkSize());
-  setInterval(() => send('heartbeat', {}), 30000);
+  app.heartbeat = setInterval(() => send('heartbeat', {}), 30000);
   checkSize();
   $('#withdraw').addEventListener('click', async (e) => {
     e.preventDefault();
