@@ -11,11 +11,31 @@ from virtualtools.web.errors import WebError
 PRACTICE_SOLUTIONS = {"Practice_1": ("obj1", 360.0, 190.0), "Practice_2": ("obj1", 240.0, 400.0)}
 
 
+class FakeClock:
+    """A server clock the test moves on by hand (``Store(..., clock=FakeClock())``)."""
+
+    def __init__(self, t: float = 1.9e9):
+        self.t = t
+
+    def __call__(self) -> float:
+        return self.t
+
+    def advance(self, seconds: float) -> None:
+        self.t += seconds
+
+
 class StoreTransport:
     """Calls the store directly; refusals come back as (status, body) like HTTP's."""
 
     def __init__(self, store):
         self.store = store
+
+    def wait(self, seconds):
+        """Let ``seconds`` pass on the server's clock."""
+        if isinstance(self.store.clock, FakeClock):
+            self.store.clock.advance(seconds)
+        else:
+            time.sleep(seconds)
 
     def start(self, pid, study="S1", session="X1"):
         return self._call(self.store.start, {"PROLIFIC_PID": pid, "STUDY_ID": study, "SESSION_ID": session})
@@ -41,6 +61,9 @@ class HttpTransport:
 
     def __init__(self, client):
         self.c = client
+
+    def wait(self, seconds):
+        time.sleep(seconds)
 
     def _json(self, r):
         try:
@@ -104,7 +127,7 @@ class Participant:
         self.send("instructions_done")
         self.place("obj1", 300.0, 400.0, False, 500)
         self.place("obj2", 100.0, 450.0, False, 900)
-        time.sleep(pg_wait)
+        self.t.wait(pg_wait)
         assert self.advance()["accepted"]
         for name in ("Practice_1", "Practice_2"):
             assert self.state()["level"] == name

@@ -9,7 +9,7 @@ import threading
 
 import pytest
 import sqlalchemy as sa
-from scripted import Participant, StoreTransport
+from scripted import FakeClock, Participant, StoreTransport
 
 from virtualtools import engine_version, load_level, simulate
 from virtualtools.web import export
@@ -21,7 +21,7 @@ PUBLISHED_CSV = "data/original_levels/humans/FullGameSuccessData.csv"
 
 @pytest.fixture
 def store(db_url, quick_experiment):
-    s = Store(db_url, quick_experiment, seed=3)
+    s = Store(db_url, quick_experiment, seed=3, clock=FakeClock())
     yield s
     s.close()
 
@@ -157,12 +157,12 @@ def test_codes_for_no_consent_withdrawal_and_failed_practice(store):
     c.send("instructions_done")
     c.place("obj1", 300.0, 400.0, False)
     c.place("obj1", 310.0, 400.0, False)
-    import time
-
-    time.sleep(0.35)
+    t.wait(0.35)
     assert c.advance()["accepted"]
     assert c.advance()["accepted"] is False  # the practice level is neither solved nor timed out
-    time.sleep(1.0)
+    t.wait(0.99)
+    assert c.advance()["accepted"] is False
+    t.wait(0.02)
     assert c.advance()["status"] == "screened_out"
     codes = {x.sid: t.complete(x.sid, x.token, x.seq)[1]["code"] for x in (a, b, c)}
     assert [codes[a.sid], codes[b.sid], codes[c.sid]] == ["C0NOCONSENT", "C2WITHDRAWN", "C3SCREENED"]

@@ -15,6 +15,7 @@ import random
 import secrets
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import sqlalchemy as sa
@@ -44,7 +45,17 @@ def session_token(secret: str, session_id: str) -> str:
 class Store:
     """One experiment's data in one database (``url``: a file path, sqlite:// or postgresql://)."""
 
-    def __init__(self, url: str, experiment: Experiment, *, secret: str | None = None, seed: int | None = None):
+    def __init__(
+        self,
+        url: str,
+        experiment: Experiment,
+        *,
+        secret: str | None = None,
+        seed: int | None = None,
+        clock: Callable[[], float] = time.time,
+    ):
+        # clock: the server's time (seconds); tests pass their own to step through time limits.
+        self.clock = clock
         self.url = url
         self.experiment = experiment
         self.engine = open_engine(url)
@@ -87,7 +98,7 @@ class Store:
                     elif self.experiment.config["resume"] == "refuse" and s.status == "active":
                         raise Conflict("this study does not allow resuming a session; please return it on Prolific")
                     out = {"session_id": s.id, "token": session_token(self.secret, s.id), "resumed": resumed}
-                    out["state"] = flow.state(self.experiment, db, s)
+                    out["state"] = flow.state(self.experiment, db, s, self.clock())
                     return out
             except sa.exc.IntegrityError:
                 # Two first requests of the same participant at once: the other one created it.
@@ -100,7 +111,7 @@ class Store:
         return db.scalar(q)
 
     def _create(self, db: DB, req: StartRequest) -> Session:
-        now = time.time()
+        now = self.clock()
         p = Participant(
             study_id=req.STUDY_ID, prolific_pid=req.PROLIFIC_PID, pseudonym=secrets.token_hex(8), created_at=now
         )
@@ -136,7 +147,7 @@ class Store:
     def state(self, session_id: str, token: str | None) -> dict[str, Any]:
         """Where the session is: stage, level, seconds on it, attempts, next seq, status."""
         with self.tx() as db:
-            return flow.state(self.experiment, db, self.session(db, session_id, token))
+            return flow.state(self.experiment, db, self.session(db, session_id, token), self.clock())
 
     # -- events -------------------------------------------------------------------------------
 
@@ -161,7 +172,7 @@ class Store:
                         raise Conflict(f"seq {ev.seq} is already used by a different event (type {old.type!r})")
                     if ev.seq != s.next_seq:
                         raise Conflict(f"seq {ev.seq} is out of order; expected {s.next_seq}", expected=s.next_seq)
-                    now = time.time()
+                    now = self.clock()
                     e = Event(session_id=s.id, seq=ev.seq, type=ev.type, client_ms=ev.client_ms, server_time=now)
                     e.payload = json.dumps(ev.payload, sort_keys=True)
                     e.digest = dig
@@ -223,5 +234,5 @@ class Store:
                 flow.delete_session(db, s)
             detail = {"pseudonym": pseudonym, "study_id": p.study_id, "events_deleted": n, "reason": reason[:500]}
             db.execute(sa.delete(Participant).where(Participant.id == p.id))
-            db.add(Audit(time=time.time(), action="delete_participant", detail=json.dumps(detail, sort_keys=True)))
+            db.add(Audit(time=self.clock(), action="delete_participant", detail=json.dumps(detail, sort_keys=True)))
             return detail
