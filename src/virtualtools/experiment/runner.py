@@ -34,7 +34,7 @@ from ..errors import VirtualToolsError
 from ..levels.guessing import grid
 from ..world import Level, check_many, load_level
 from ..world.executors import resolve_executor
-from ..world.replay import ORIGINAL_RELEASE_MAP
+from ..world.files import LAUNCH_SWAP
 
 COLUMNS = ("Trial", "Idx", "AttemptNum", "TotalAttempts", "Tool", "PosX", "PosY")
 EXTRA = ("SuccessPlace", "Seed", "Simulations", "Engine")
@@ -110,7 +110,7 @@ def level_files(paths: Sequence[str | Path]) -> list[Path]:
 def load_levels(paths: Sequence[str | Path], *, original_release: bool = False) -> list[tuple[str, Level]]:
     """(Trial name, level) for each file. ``original_release``: name Launch_A.json's runs
     Launch_B and vice versa, as the published data do (ENGINE-FIDELITY §3.2)."""
-    names = {v: k for k, v in ORIGINAL_RELEASE_MAP.items()} if original_release else {}
+    names = {v: k for k, v in LAUNCH_SWAP.items()} if original_release else {}
     out = [(names.get(f.stem, f.stem), load_level(f)) for f in level_files(paths)]
     seen: dict[str, int] = {}
     for t, _ in out:
