@@ -120,8 +120,12 @@ def test_resuming_another_sweep_is_refused(level_dir, reference, tmp_path):
 def test_trial_names_follow_the_published_data(tmp_path):
     save_level(ball_on_shelf(), tmp_path / "Launch_A.json")
     save_level(sealed_ball(), tmp_path / "Launch_B.json")
-    assert [t for t, _ in load_levels([tmp_path], original_release=True)] == ["Launch_B", "Launch_A"]
-    assert [t for t, _ in load_levels([tmp_path])] == ["Launch_A", "Launch_B"]
+    swapped = dict(load_levels([tmp_path]))  # the default, as for the published files
+    assert swapped["Launch_A"] == sealed_ball() and swapped["Launch_B"] == ball_on_shelf()
+    as_named = dict(load_levels([tmp_path], launch_swap=False))
+    assert as_named["Launch_A"] == ball_on_shelf() and as_named["Launch_B"] == sealed_ball()
+    (tmp_path / "Launch_B.json").unlink()
+    assert [t for t, _ in load_levels([tmp_path])] == ["Launch_B"]  # renamed, never duplicated
 
 
 def test_a_level_the_agent_cannot_play_is_refused_before_the_sweep(tmp_path):
@@ -136,5 +140,5 @@ def test_a_level_the_agent_cannot_play_is_refused_before_the_sweep(tmp_path):
         text=True,
     )
     assert r.returncode == 2 and "no dynamic object" in r.stderr
-    with pytest.raises(SweepError, match="no such level file"):
+    with pytest.raises(SweepError, match="nope.json: no such file or folder"):
         load_levels([tmp_path / "nope.json"])

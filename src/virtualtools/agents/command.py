@@ -9,7 +9,9 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from ..cli_support import LAUNCH_SWAP_HELP
 from ..errors import VirtualToolsError
+from ..world.files import LAUNCH_SWAP_DEFAULT
 from .base import MAX_ATTEMPTS
 
 console = Console(stderr=True)
@@ -31,9 +33,7 @@ def run_cmd(
     attempts: Annotated[int, typer.Option(min=1, help="Placements before a run counts as unsolved")] = MAX_ATTEMPTS,
     executor: Annotated[str, typer.Option(help="serial, pool, a number of processes, or ray")] = "serial",
     resume: Annotated[bool, typer.Option(help="Continue an interrupted sweep in OUT")] = False,
-    original_release: Annotated[
-        bool, typer.Option(help="Name Launch_A.json's runs Launch_B and vice versa (the published data's names)")
-    ] = False,
+    launch_swap: Annotated[bool, typer.Option(help=LAUNCH_SWAP_HELP)] = LAUNCH_SWAP_DEFAULT,
 ) -> None:
     """Play an agent RUNS times on each level; one row per placement, whole runs flushed as they finish."""
     from ..experiment.runner import load_config, load_levels, run_sweep
@@ -41,7 +41,7 @@ def run_cmd(
 
     try:
         params = load_config(config) if config else None
-        lv = load_levels(levels, original_release=original_release)
+        lv = load_levels(levels, launch_swap=launch_swap)
         with Progress(
             TextColumn(f"{agent}"),
             BarColumn(),
@@ -81,7 +81,7 @@ def guessing_stats_cmd(
     out: Annotated[Path, typer.Option(help="guessing_stats.csv to write (level,tool,p rows)")],
     step: Annotated[int, typer.Option(min=1, help="Grid spacing in px")] = 10,
     executor: Annotated[str, typer.Option(help="serial, pool, a number of processes, or ray")] = "serial",
-    original_release: Annotated[bool, typer.Option(help="Use the published data's Launch_A/B names")] = False,
+    launch_swap: Annotated[bool, typer.Option(help=LAUNCH_SWAP_HELP)] = LAUNCH_SWAP_DEFAULT,
 ) -> None:
     """The exact guessing rate of each tool on a grid of all legal positions."""
     from ..experiment.runner import load_levels
@@ -90,7 +90,7 @@ def guessing_stats_cmd(
 
     try:
         rates = {}
-        for trial, level in load_levels(levels, original_release=original_release):
+        for trial, level in load_levels(levels, launch_swap=launch_swap):
             rates[trial] = tool_rates(level, step=step, executor=_executor(executor))
             console.print(f"{trial}: p = {level_rate(rates[trial]):.4f}")
         write_guessing_stats(rates, out)

@@ -30,11 +30,11 @@ from ..agents.base import MAX_ATTEMPTS, AgentError, play, run_seed
 from ..agents.guessing import Guessing
 from ..agents.prior import ObjectPrior
 from ..agents.ssup import SSUP, VARIANTS, SSUPConfig, variant
-from ..errors import VirtualToolsError
+from ..errors import LevelError, VirtualToolsError
 from ..levels.guessing import grid
 from ..world import Level, check_many, load_level
 from ..world.executors import resolve_executor
-from ..world.files import LAUNCH_SWAP
+from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT, find_level_files
 
 COLUMNS = ("Trial", "Idx", "AttemptNum", "TotalAttempts", "Tool", "PosX", "PosY")
 EXTRA = ("SuccessPlace", "Seed", "Simulations", "Engine")
@@ -91,34 +91,19 @@ def load_config(path: str | Path) -> dict[str, Any]:
     return d
 
 
-def level_files(paths: Sequence[str | Path]) -> list[Path]:
-    """Level files from files and folders (a folder's ``*.json``, sorted)."""
-    out: list[Path] = []
-    for p in map(Path, paths):
-        if p.is_dir():
-            found = sorted(p.glob("*.json"))
-            if not found:
-                raise SweepError(f"{p}: no level files (*.json) in this folder")
-            out += found
-        elif p.is_file():
-            out.append(p)
-        else:
-            raise SweepError(f"{p}: no such level file or folder")
-    return out
-
-
-def load_levels(paths: Sequence[str | Path], *, original_release: bool = False) -> list[tuple[str, Level]]:
-    """(Trial name, level) for each file. ``original_release``: name Launch_A.json's runs
-    Launch_B and vice versa, as the published data do (ENGINE-FIDELITY §3.2)."""
-    names = {v: k for k, v in LAUNCH_SWAP.items()} if original_release else {}
-    out = [(names.get(f.stem, f.stem), load_level(f)) for f in level_files(paths)]
-    seen: dict[str, int] = {}
-    for t, _ in out:
-        seen[t] = seen.get(t, 0) + 1
-    dup = sorted(t for t, n in seen.items() if n > 1)
-    if dup:
-        raise SweepError(f"two level files give the same trial name(s) {dup}; a run is named by (Trial, Idx)")
-    return out
+def load_levels(paths: Sequence[str | Path], *, launch_swap: bool = LAUNCH_SWAP_DEFAULT) -> list[tuple[str, Level]]:
+    """(Trial name, level) for each level file in ``paths`` (files or folders, the project's one
+    search: ``world.files``), sorted by trial. ``launch_swap``: name Launch_B.json's runs
+    Launch_A and vice versa, as the published data do (ENGINE-FIDELITY §3.2)."""
+    try:
+        by_stem = find_level_files(paths)
+    except LevelError as e:
+        raise SweepError(str(e)) from None
+    if not by_stem:
+        raise SweepError(f"no level files (*.json) in {', '.join(map(str, paths))}")
+    # One trial per file: the swap renames, it never duplicates (a lone Launch_A.json is Launch_B).
+    trials = {(LAUNCH_SWAP.get(stem, stem) if launch_swap else stem): f for stem, f in by_stem.items()}
+    return [(trial, load_level(f)) for trial, f in sorted(trials.items())]
 
 
 def check_playable(agent: str, trial: str, level: Level) -> None:

@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import json
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from ..cli_support import CliError, in_range, parse_split, parse_xy, progress, writable_file, writable_folder
+from ..world.executors import ProcessPool
 
 
 def _generate_one(args: tuple[str, int]) -> tuple[int, dict | None, str | None]:
@@ -48,12 +48,18 @@ def generate(
     failed = []
     seeds = [(template, seed + i) for i in range(count)]
     results = {}
-    with progress(f"generating {template}", count) as advance, ProcessPoolExecutor(max_workers=jobs) as pool:
-        for s, d, err in pool.map(_generate_one, seeds, chunksize=4):
-            results[s] = d
-            if err:
-                failed.append(err)
-            advance(1)
+    # The world's pool: spawned processes (a fork beside the bridge's threads can deadlock),
+    # stopped on the way out, even on an error or Ctrl-C.
+    pool = ProcessPool(jobs)
+    try:
+        with progress(f"generating {template}", count) as advance:
+            for s, d, err in pool.map(_generate_one, seeds):
+                results[s] = d
+                if err:
+                    failed.append(err)
+                advance(1)
+    finally:
+        pool.close()
     i = 0
     for sub, n in parts:
         folder = out / sub if sub else out
