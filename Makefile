@@ -42,7 +42,7 @@ $(BUNDLE) $(STOCK) &: node_modules/.package-lock.json $(JS_SRC)
 	touch $@
 
 demo: setup
-	$(VENV)/bin/vtools demo
+	$(VENV)/bin/vtools demo --out demo/ssup.png
 
 test: setup
 	$(VENV)/bin/ruff check src tests benchmarks

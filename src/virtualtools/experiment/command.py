@@ -10,15 +10,70 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from .. import engine_version
 from ..cli_support import LAUNCH_SWAP_HELP, CliError, in_range, progress, writable_file
 from ..levels import SUITE_DIR
 from ..world import load_level, simulate
 from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT, find_level_files
 
 console = Console()
+DEFAULT_LEVEL = "Bridge_A"  # a bundled level on which runs differ: some solve at once, some search
 
 
 def demo(
+    level: Annotated[str, typer.Option(help="A bundled level's name or a level file")] = DEFAULT_LEVEL,
+    runs: Annotated[int, typer.Option(callback=in_range(1, 250), help="SSUP runs to play")] = 5,
+    seed: Annotated[int, typer.Option(callback=in_range(0, 2**32 - 1), help="The runs' seed")] = 0,
+    out: Annotated[Path, typer.Option(help="The picture to write (PNG)")] = Path("demo.png"),
+    humans: Annotated[
+        Path | None, typer.Option(help="People's data (FullGameSuccessData.csv) to compare with, for a paper level")
+    ] = None,
+    trial: Annotated[str | None, typer.Option(help="The level's name in --humans (default: the file's name)")] = None,
+) -> None:
+    """SSUP plays a level a few times: its attempts, people's where there are people's, and a
+    picture of its placements and a solving trajectory."""
+    from ..agents import SSUPConfig
+    from .demo import outcomes, run_demo
+
+    path = Path(level) if level.endswith(".json") else SUITE_DIR / f"{level}.json"
+    if not path.is_file():
+        names = sorted(p.stem for p in SUITE_DIR.glob("*.json"))
+        raise CliError(f"no level {level!r}: give a level file or one of the bundled levels {names}")
+    writable_file(out)
+    lv = load_level(path)
+    name = trial or lv.name or path.stem
+    people = None
+    if humans is not None:
+        from ..analysis.loading import read_people
+
+        data = read_people(humans)
+        if name not in data.outcomes:
+            raise CliError(f"{humans} has no level {name!r}; use --trial to name it (levels: {data.levels[:6]}...)")
+        people = data.outcomes[name]
+    console.print(f"SSUP plays [bold]{name}[/bold] {runs} times (engine: {engine_version()})")
+    with progress("playing", runs) as advance:
+        result = run_demo(lv, name, runs=runs, seed=seed, out=out, config=SSUPConfig(), on_run=lambda: advance(1))
+    table = Table(title=f"SSUP on {name}")
+    for col in ("run", "attempts", "solved", "placements (tool at x, y; * = success)", "imagined sims"):
+        table.add_column(col)
+    for i, run in enumerate(result.runs):
+        places = ", ".join(f"{a.tool}@({a.position[0]:.0f},{a.position[1]:.0f}){'*' if a.success else ''}" for a in run)
+        table.add_row(str(i), str(len(run)), "yes" if result.solved[i] else "no", places, str(run[-1].simulations))
+    console.print(table)
+    model = outcomes(result.total_attempts)
+    rows = [("SSUP (this demo)", model)] + ([("people", people)] if people is not None else [])
+    summary = Table(title="accuracy and attempts, as the paper counts them")
+    for col in ("who", "n", "accuracy", "mean attempts"):
+        summary.add_column(col)
+    for who, o in rows:
+        summary.add_row(who, str(o.n), f"{o.accuracy():.2f}", f"{o.mean_attempts():.2f}")
+    console.print(summary)
+    if people is None:
+        console.print("(no people's data for this level: pass --humans and a paper level to compare)")
+    console.print(f"picture: {result.picture}")
+
+
+def check_suite(
     levels: Annotated[Path, typer.Option(help="Folder of levels with certified placements in their meta")] = SUITE_DIR,
 ) -> None:
     """Simulate each bundled level's certified solutions and failures and print the outcomes."""
@@ -112,4 +167,5 @@ def replay_humans_cmd(
 
 def register(app: typer.Typer) -> None:
     app.command("demo")(demo)
+    app.command("check-suite")(check_suite)
     app.command("replay-humans")(replay_humans_cmd)
