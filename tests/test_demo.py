@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-
 TOOL_GAMES = Path(__file__).resolve().parents[1] / ".." / "shared" / "tool-games"
 
 
