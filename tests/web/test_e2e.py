@@ -67,9 +67,10 @@ def browser():
 class Player:
     """Drives the page like a person: clicks on tool boxes and world positions."""
 
-    def __init__(self, page, shots: Path):
+    def __init__(self, page, shots: Path, timeout_ms: int = 20000):
         self.page = page
         self.shots = shots
+        self.timeout = timeout_ms  # for waits on the server (longer under the load test)
         self.done: list[tuple] = []  # (level, tool, x, y, legal, page's success)
 
     def shot(self, name):
@@ -89,7 +90,7 @@ class Player:
         n = self.page.evaluate("vtApp.sent.length")
         self.click_world(tool, x, y)
         find = f"vtApp.sent.slice({n}).find((e) => e.type === 'placement' || e.type === 'illegal_click')"
-        self.page.wait_for_function(f"!!{find}", timeout=5000)
+        self.page.wait_for_function(f"!!{find}", timeout=self.timeout)
         ev = self.page.evaluate(find)
         p = ev["payload"]
         assert (p["tool"], p["x"], p["y"]) == (tool, x, y), ev
@@ -97,13 +98,13 @@ class Player:
         return ev
 
     def wait_saved(self):
-        self.page.wait_for_function("vtApp.outbox.pending() === 0", timeout=20000)
+        self.page.wait_for_function("vtApp.outbox.pending() === 0", timeout=self.timeout)
 
     def next(self):
-        self.page.wait_for_selector("#next:not([disabled])", timeout=20000)
+        self.page.wait_for_selector("#next:not([disabled])", timeout=self.timeout)
         stage_index = self.page.evaluate("vtApp.state.stage_index")
         self.page.click("#next")
-        self.page.wait_for_function(f"vtApp.state.stage_index > {stage_index}", timeout=20000)
+        self.page.wait_for_function(f"vtApp.state.stage_index > {stage_index}", timeout=self.timeout)
 
 
 def illegal_spot(level):

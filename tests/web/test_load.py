@@ -59,15 +59,16 @@ def test_100_scripted_and_3_browser_participants_lose_nothing(quick_config, tmp_
             for k in range(3):
                 page = browser.new_context(viewport={"width": 1000, "height": 760}).new_page()
                 page.goto(server.url + f"/?PROLIFIC_PID=B{k}&STUDY_ID=LOAD&SESSION_ID=b&noredirect=1&speed=20")
-                players.append(Player(page, tmp_path))
+                # 100 clients and 3 browsers share 2 cores: the server answers slowly, not wrongly.
+                players.append(Player(page, tmp_path, timeout_ms=120_000))
             # Round-robin, one step of each browser participant at a time (Playwright's sync API
             # is single-threaded).
             for sel in ("#agree", "#continue"):
                 for me in players:
-                    me.page.wait_for_selector(sel, timeout=30000)
+                    me.page.wait_for_selector(sel, timeout=120_000)
                     me.page.click(sel)
             for me in players:
-                me.page.wait_for_selector("#scene", timeout=30000)
+                me.page.wait_for_selector("#scene", timeout=120_000)
                 me.place("obj1", 300, 400)
                 me.page.click("#reset")
                 me.place("obj2", 100, 450)
@@ -79,10 +80,10 @@ def test_100_scripted_and_3_browser_participants_lose_nothing(quick_config, tmp_
                     me.place(*(PRACTICE[name] if name in PRACTICE else solution(name)))
             for me in players:
                 me.next()
-                me.page.wait_for_selector("#finish", timeout=30000)
+                me.page.wait_for_selector("#finish", timeout=120_000)
                 me.page.click("#finish")
             for me in players:
-                me.page.wait_for_selector("#code", timeout=30000)
+                me.page.wait_for_selector("#code", timeout=120_000)
                 assert me.page.inner_text("#code") == "C1COMPLETE"
             acked = {
                 me.page.evaluate("vtApp.sid"): me.page.evaluate("vtApp.outbox.acks.map((a) => a.seq)") for me in players
