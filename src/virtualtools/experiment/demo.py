@@ -66,6 +66,7 @@ def draw_demo(result: DemoResult, out: Path) -> Path:
     from matplotlib.figure import Figure
 
     from ..analysis.placement_maps import tool_color
+    from ..render.motion import draw_paths
     from ..render.scene import draw_level
 
     level = result.level
@@ -89,10 +90,7 @@ def draw_demo(result: DemoResult, out: Path) -> Path:
     else:
         outcome = simulate(level, solving.tool, solving.position, path=True)
         draw_level(right, level, placement=(solving.tool, solving.position))
-        for name, states in outcome.path.states.items():
-            color = tool_color(solving.tool, order) if name == "PLACED" else "tab:red"
-            right.plot(states[:, 0], states[:, 1], color=color, lw=1.4, alpha=0.85, zorder=6)
-            right.plot(states[-1, 0], states[-1, 1], "o", color=color, ms=4, zorder=7)
+        draw_paths(right, outcome, tool_color(solving.tool, order), lw=1.4)
         x, y = solving.position
         right.set_title(
             f"a solution: {solving.tool} at ({x:.0f}, {y:.0f}), solved at {outcome.time:.1f} s", fontsize=10

@@ -31,6 +31,17 @@ def outcome_text(outcome: Outcome) -> str:
     return f"failure (t = {outcome.time:.1f} s, min distance {outcome.min_distance:.1f} px)"
 
 
+def draw_paths(ax, outcome: Outcome, tool_color: str = TOOL_COLOR, lw: float = 1.2) -> None:
+    """Trace every moving body's centroid over ``outcome.path`` on ``ax`` (the placed tool in
+    ``tool_color``, the others red), with a dot where each ends."""
+    if outcome.path is None:
+        return
+    for name, states in outcome.path.states.items():
+        color = tool_color if name == "PLACED" else "tab:red"
+        ax.plot(states[:, 0], states[:, 1], color=color, lw=lw, alpha=0.85, zorder=6)
+        ax.plot(states[-1, 0], states[-1, 1], "o", color=color, ms=lw * 2.5, zorder=7)
+
+
 def _figure(size: int) -> tuple[Figure, object]:
     dpi = 100
     fig = Figure(figsize=(size / dpi, size / dpi), dpi=dpi)
@@ -52,11 +63,7 @@ def render_trajectory(
     trajectory from ``outcome.path`` (a dot marks where each ends). Returns the file written."""
     fig, ax = _figure(size)
     draw_level(ax, level, placement=(tool, position))
-    if outcome.path is not None:
-        for name, states in outcome.path.states.items():
-            color = TOOL_COLOR if name == "PLACED" else "tab:red"
-            ax.plot(states[:, 0], states[:, 1], color=color, lw=1.2, alpha=0.8, zorder=6)
-            ax.plot(states[-1, 0], states[-1, 1], "o", color=color, ms=3, zorder=7)
+    draw_paths(ax, outcome)
     label = title or f"{level.name or 'level'}: {tool} at ({position[0]:g}, {position[1]:g})"
     ax.text(0.5, 0.98, f"{label}\n{outcome_text(outcome)}", transform=ax.transAxes, ha="center", va="top", fontsize=9)
     out = Path(path)
