@@ -30,7 +30,7 @@ def main() -> None:
     ap.add_argument("--config", default=None)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    cfg = SSUPConfig.from_dict(load_config(args.config)) if args.config else SSUPConfig()
+    cfg = SSUPConfig.from_dict(load_config(args.config)) if args.config else SSUPConfig.fitted()
     files = {k: v for k, v in level_files().items() if k != "FridgeMagnet"}
     table = Table(title=f"SSUP, {args.runs} runs per level, one core (defaults unless --config)")
     for col in ("level", "median s/run", "median imagined sims/run", "solved", "sims/s"):

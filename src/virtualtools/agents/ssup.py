@@ -41,8 +41,11 @@ from it (numbered; the config field in brackets):
 
 from __future__ import annotations
 
+import json
 import numbers
 from dataclasses import asdict, dataclass, fields, replace
+from functools import cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -56,6 +59,7 @@ from .prior import ObjectPrior, UniformPrior
 
 Action = tuple[str, tuple[float, float]]
 POLICY_ROUNDS = 8  # batches of policy draws before a proposal falls back to the prior (note 7)
+FITTED_FILE = Path(__file__).with_name("ssup_fitted.json")  # the configuration fitted to people
 
 
 @dataclass(frozen=True)
@@ -121,6 +125,17 @@ class SSUPConfig:
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
+    @classmethod
+    def fitted(cls) -> SSUPConfig:
+        """The configuration fitted to people on the paper's 20 levels (``ssup_fitted.json``;
+        the search that chose it is recorded there and in docs/fitting.md)."""
+        return _fitted()
+
+
+@cache
+def _fitted() -> SSUPConfig:
+    return SSUPConfig.from_dict(json.loads(FITTED_FILE.read_text())["parameters"], FITTED_FILE.name)
+
 
 # The ablations of §3.2 as switches of the full model.
 VARIANTS = {
@@ -132,17 +147,17 @@ VARIANTS = {
 
 
 def variant(name: str, base: SSUPConfig | None = None) -> SSUPConfig:
-    """The configuration of SSUP or one of its ablations, from ``base`` (default parameters)."""
+    """The configuration of SSUP or one of its ablations, from ``base`` (the fitted parameters)."""
     if name not in VARIANTS:
         raise AgentError(f"unknown SSUP variant {name!r}; use one of {sorted(VARIANTS)}")
-    return replace(base or SSUPConfig(), **VARIANTS[name])
+    return replace(base or SSUPConfig.fitted(), **VARIANTS[name])
 
 
 class SSUP:
     """The agent: ``play`` runs Algorithm S1 in an environment."""
 
     def __init__(self, config: SSUPConfig | None = None, executor: Any = None):
-        self.config = config or SSUPConfig()
+        self.config = config or SSUPConfig.fitted()
         self.executor = executor
 
     def play(self, env: Environment, rng: np.random.Generator) -> None:

@@ -52,7 +52,8 @@ def demo(
         people = data.outcomes[name]
     console.print(f"SSUP plays [bold]{name}[/bold] {runs} times (engine: {engine_version()})")
     with progress("playing", runs) as advance:
-        result = run_demo(lv, name, runs=runs, seed=seed, out=out, config=SSUPConfig(), on_run=lambda: advance(1))
+        cfg = SSUPConfig.fitted()
+        result = run_demo(lv, name, runs=runs, seed=seed, out=out, config=cfg, on_run=lambda: advance(1))
     table = Table(title=f"SSUP on {name}")
     for col in ("run", "attempts", "solved", "placements (tool at x, y; * = success)", "imagined sims"):
         table.add_column(col)

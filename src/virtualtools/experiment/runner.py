@@ -58,14 +58,15 @@ class Job:
 
 
 def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "config") -> Any:
-    """The agent called ``name`` with ``config`` (SSUP parameters; defaults where absent)."""
+    """The agent called ``name`` with ``config`` (SSUP parameters; the fitted ones where absent)."""
     if name == "guessing":
         if config:
             raise AgentError(f"{source}: the guessing agent takes no parameters, got {sorted(config)}")
         return Guessing()
     if name not in VARIANTS:
         raise AgentError(f"unknown agent {name!r}; use one of {list(AGENTS)}")
-    return SSUP(variant(name, SSUPConfig.from_dict(dict(config or {}), source)))
+    # Parameters not given keep their fitted values (agents/ssup_fitted.json).
+    return SSUP(variant(name, SSUPConfig.from_dict(SSUPConfig.fitted().to_dict() | dict(config or {}), source)))
 
 
 def load_config(path: str | Path) -> dict[str, Any]:
@@ -179,6 +180,7 @@ def run_sweep(
     meta = {
         "agent": agent,
         "config": dict(config or {}),
+        "resolved": make_agent(agent, config).config.to_dict() if agent != "guessing" else {},
         "seed": int(seed),
         "attempts": int(attempts),
         "engine": engine_version(),
