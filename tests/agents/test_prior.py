@@ -88,10 +88,55 @@ def test_samples_are_legal_seeded_and_in_draw_order():
     assert pts.shape == (300, 2)
     assert all(c.legal for c in check_many(level, [("obj1", tuple(p)) for p in pts]))
     assert np.array_equal(pts, prior.sample("obj1", 300, np.random.default_rng(4)))
-    # Legal draws are the raw draws with the illegal ones left out, in order.
+    # Each sample is a raw draw, in order: legal draws as drawn (y clipped), an illegal one moved
+    # down at its own x, a draw with nothing legal below dropped.
     raw = prior._raw(64, np.random.default_rng(5))
-    legal = [c.legal for c in check_many(level, [("obj1", tuple(p)) for p in raw])]
-    assert np.array_equal(prior.sample("obj1", 10, np.random.default_rng(5)), raw[legal][:10])
+    lo, hi = prior._y_range("obj1")
+    clipped = raw.copy()
+    clipped[:, 1] = np.clip(raw[:, 1], lo, hi)
+    legal = np.array([c.legal for c in check_many(level, [("obj1", tuple(p)) for p in clipped])])
+    got = prior.sample("obj1", 10, np.random.default_rng(5))
+    xs = list(raw[:, 0])
+    where = [xs.index(x) for x in got[:, 0]]
+    assert where == sorted(where)
+    for (_x, y), i in zip(got, where):
+        if legal[i]:
+            assert y == clipped[i, 1]
+        else:
+            assert y < clipped[i, 1]
+
+
+def test_y_is_clipped_to_the_world_and_moved_under_what_it_overlaps():
+    """S2.1's truncation as the published runs show it (masses at y = 48 and 62 on Bridge)."""
+    level = ball_on_shelf()  # shelf from y 250 to 270 over x 250..350, ball on it
+    prior = ObjectPrior(level, sigma_x=20, sigma_y=100)
+    ext = np.concatenate([np.asarray(p) for p in level.tools["obj1"]])[:, 1]
+    lo, hi = prior._y_range("obj1")
+    assert (lo, hi) == (3 - ext.min(), 600 - 3 - ext.max())
+    # A draw below the floor rests GAP px above it; one inside the shelf goes under the shelf.
+    pts, legal = prior._legalise("obj1", np.array([[100.0, -50.0], [300.0, 262.0], [100.0, 1000.0]]))
+    assert legal.all()
+    assert pts[0, 1] == lo and pts[2, 1] == hi
+    y = pts[1, 1]
+    assert y < 250 + ext.min()  # under the shelf
+    # GAP px below the highest legal y (the bisection finds that boundary within 0.2 px).
+    under = [c.legal for c in check_many(level, [("obj1", (300.0, y + 3 - 0.01)), ("obj1", (300.0, y + 3.2))])]
+    assert under == [True, False]
+    # Over a column with nothing legal below (inside a wall that reaches the floor) a draw is dropped.
+    walled = make_level(
+        {
+            "Wall": {
+                "type": "Poly",
+                "color": "black",
+                "density": 0,
+                "vertices": [[0, 0], [0, 300], [200, 300], [200, 0]],
+            },
+            "Ball": {"type": "Ball", "color": "red", "density": 1, "radius": 15, "position": [100, 315]},
+        },
+        None,
+    )
+    _, legal = ObjectPrior(walled, 20, 100)._legalise("obj1", np.array([[100.0, 200.0], [100.0, 450.0]]))
+    assert list(legal) == [False, True]
 
 
 def test_the_uniform_prior_covers_the_world():

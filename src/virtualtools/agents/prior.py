@@ -3,8 +3,19 @@
 Object-based prior, per draw: a dynamic object uniformly; y from a normal around the object's
 centre (sd ``sigma_y``) truncated to the world's height; x from v ~ U(left - sigma_x,
 right + sigma_x) over the object's bounding box, replaced by a draw from N(edge, sigma_x) when v
-falls outside the box. The tool is uniform (§3.1.1). Only legal placements are kept: draws are
-made in batches, checked with ``check_many`` and refused draws drawn again.
+falls outside the box. The tool is uniform (§3.1.1).
+
+"Truncated on each side by the legal lowest and highest positions" (S2.1) is read as the
+published runs show it. The y is clipped, not renormalised, to the tool's lowest and highest
+positions in the world (GAP px above the world's bottom, below its top); a draw that is then
+not legal for the tool is not drawn again but moved, at the same x, down to the highest legal y
+below it, GAP px under what it overlapped; with nothing legal below, it is drawn again. The
+published Prior + Simulator runs put 189 of their 466 Bridge placements of obj1 at exactly
+y = 48 (its half-height 45 + 3: resting on the floor), 54 at y = 62 (3 px under the plank) and
+12 at y = 387 (3 px under the ball); Table_A's obj1 at 48 and 57 (under the table), obj3 at 23
+and 82. Such masses appear in every model with the object prior and in none with the uniform
+prior, and never on top of an object. The uniform prior keeps legal draws only. Draws are made
+in batches and checked with ``check_many``.
 """
 
 from __future__ import annotations
@@ -20,6 +31,11 @@ from .base import AgentError
 
 BATCH = 64  # draws per legality request; small requests cost more than they save
 MAX_ROUNDS = 200  # batches before a tool is declared unplaceable
+GAP = 3.0  # px between a clipped or moved draw and the floor or what it is under (module docstring)
+COLUMN_STEP = 2.0  # px between the y values a column is checked at
+BISECT_STEPS = 10  # refinements of a legal boundary at a draw's own x
+_COLUMNS: dict[tuple[str, str], dict[int, np.ndarray]] = {}  # (level hash, tool) -> x -> legal ys
+_COLUMN_LEVELS = 16  # levels whose columns are kept in this process
 
 
 def object_bbox(obj: WorldObject) -> tuple[float, float, float, float]:
@@ -52,6 +68,13 @@ class _Prior:
     def _raw(self, n: int, rng: np.random.Generator) -> np.ndarray:
         raise NotImplementedError
 
+    def _legal(self, tool: str, pts: np.ndarray) -> np.ndarray:
+        return np.array([c.legal for c in check_many(self.level, [(tool, (x, y)) for x, y in pts])], bool)
+
+    def _legalise(self, tool: str, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The draws to keep (possibly moved) and which of them are usable: here, legal ones."""
+        return pts, self._legal(tool, pts)
+
     def sample(self, tool: str, n: int, rng: np.random.Generator) -> np.ndarray:
         """``n`` legal positions for ``tool``, shape (n, 2), in the order they were drawn."""
         kept: list[np.ndarray] = []
@@ -59,8 +82,7 @@ class _Prior:
         for _ in range(MAX_ROUNDS):
             if have >= n:
                 break
-            pts = self._raw(max(BATCH, 2 * (n - have)), rng)
-            legal = np.array([c.legal for c in check_many(self.level, [(tool, (x, y)) for x, y in pts])])
+            pts, legal = self._legalise(tool, self._raw(max(BATCH, 2 * (n - have)), rng))
             kept.append(pts[legal])
             have += int(legal.sum())
         else:
@@ -99,7 +121,7 @@ class ObjectPrior(_Prior):
         self.level, self.sigma_x, self.sigma_y = level, float(sigma_x), float(sigma_y)
         self.names = list(dyn)
         self.boxes = np.array([object_bbox(o) for o in dyn.values()])  # left, right, bottom, top
-        self.height = float(level.world.dims[1])
+        self.width, self.height = (float(v) for v in level.world.dims)
 
     def _raw(self, n: int, rng: np.random.Generator) -> np.ndarray:
         k = rng.integers(0, len(self.boxes), size=n)
@@ -113,6 +135,56 @@ class ObjectPrior(_Prior):
         u = rng.uniform(ndtr(-mu / self.sigma_y), ndtr((self.height - mu) / self.sigma_y))
         y = mu + self.sigma_y * ndtri(np.clip(u, 1e-300, 1 - 1e-16))
         return np.column_stack([x, np.clip(y, 0.0, self.height)])
+
+    def _legalise(self, tool: str, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Clip each draw's y to the tool's lowest and highest positions in the world, then move an
+        illegal one down under what it overlaps; one with nothing legal below is dropped."""
+        pts = pts.copy()
+        pts[:, 1] = np.clip(pts[:, 1], *self._y_range(tool))
+        legal = self._legal(tool, pts)
+        bad = np.flatnonzero(~legal)
+        if not len(bad):
+            return pts, legal
+        x, y = pts[bad, 0], pts[bad, 1]
+        # The highest legal y below the draw on the tool's 1-px column at the nearest whole x ...
+        near = np.full(len(bad), np.nan)
+        for i, (xi, yi) in enumerate(zip(x, y)):
+            col = self._column(tool, round(xi)) if 0 <= xi <= self.width else np.empty(0)
+            below = col[col < yi]
+            if len(below):
+                near[i] = below[-1]
+        has = np.isfinite(near)
+        has[has] = self._legal(tool, np.column_stack([x[has], near[has]]))  # ... legal at x itself
+        idx, x, lo, hi = bad[has], x[has], near[has], y[has]
+        # ... then the boundary between it (legal) and the draw (illegal), by bisection.
+        for _ in range(BISECT_STEPS):
+            mid = (lo + hi) / 2
+            ok = self._legal(tool, np.column_stack([x, mid]))
+            lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+        under = lo - GAP
+        ok = self._legal(tool, np.column_stack([x, under]))
+        pts[idx, 1] = np.where(ok, under, lo)
+        legal[idx] = True
+        return pts, legal
+
+    def _y_range(self, tool: str) -> tuple[float, float]:
+        """The tool's lowest and highest placement y in the world, GAP px from its bottom and top."""
+        pts = np.concatenate([np.asarray(p, float) for p in self.level.tools[tool]])
+        return GAP - pts[:, 1].min(), self.height - GAP - pts[:, 1].max()
+
+    def _column(self, tool: str, xi: int) -> np.ndarray:
+        """The legal y values of ``tool`` at x = ``xi`` (every COLUMN_STEP px), cached in this
+        process; the bisection at the draw's own x makes a boundary exact."""
+        key = (self.level.content_hash(), tool)
+        cols = _COLUMNS.get(key)
+        if cols is None:
+            if len(_COLUMNS) >= _COLUMN_LEVELS * 3:
+                _COLUMNS.pop(next(iter(_COLUMNS)))
+            cols = _COLUMNS[key] = {}
+        if xi not in cols:
+            ys = np.arange(0.0, self.height + 1.0, COLUMN_STEP)
+            cols[xi] = ys[self._legal(tool, np.column_stack([np.full_like(ys, xi), ys]))]
+        return cols[xi]
 
     def density_x(self, x: np.ndarray, k: int) -> np.ndarray:
         """The x density of draws around object ``k``, before legality (integrates to 1)."""
