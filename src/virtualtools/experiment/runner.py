@@ -204,10 +204,11 @@ def run_sweep(
             f.write(HEADER.encode())
             f.flush()
             os.fsync(f.fileno())
+    # Run i of every level before run i + 1 of any: a sweep stopped early still scores every level.
     jobs = [
         Job(agent, dict(config or {}), level, trial, i, run_seed(seed, trial, i), attempts)
-        for trial, level in levels
         for i in range(runs)
+        for trial, level in levels
         if (trial, i) not in done
     ]
     total, finished = len(levels) * runs, len(levels) * runs - len(jobs)
