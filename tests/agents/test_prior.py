@@ -137,6 +137,14 @@ def test_y_is_clipped_to_the_world_and_moved_under_what_it_overlaps():
     )
     _, legal = ObjectPrior(walled, 20, 100)._legalise("obj1", np.array([[100.0, 200.0], [100.0, 450.0]]))
     assert list(legal) == [False, True]
+    # A draw in a no-placement region is drawn again, not moved under it.
+    blocked = make_level(
+        {"Ball": {"type": "Ball", "color": "red", "density": 1, "radius": 15, "position": [100, 115]}},
+        None,
+        blocks={"No": {"color": "grey", "vertices": [[200, 300], [200, 600], [400, 600], [400, 300]]}},
+    )
+    _, legal = ObjectPrior(blocked, 20, 100)._legalise("obj1", np.array([[300.0, 400.0], [300.0, 200.0]]))
+    assert list(legal) == [False, True]
 
 
 def test_the_uniform_prior_covers_the_world():

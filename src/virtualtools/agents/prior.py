@@ -9,7 +9,8 @@ falls outside the box. The tool is uniform (§3.1.1).
 published runs show it. The y is clipped, not renormalised, to the tool's lowest and highest
 positions in the world (GAP px above the world's bottom, below its top); a draw that is then
 not legal for the tool is not drawn again but moved, at the same x, down to the highest legal y
-below it, GAP px under what it overlapped; with nothing legal below, it is drawn again. The
+below it, GAP px under the object it overlapped; with nothing legal below, or when it lies in a
+no-placement region or a goal area instead, it is drawn again. The
 published Prior + Simulator runs put 189 of their 466 Bridge placements of obj1 at exactly
 y = 48 (its half-height 45 + 3: resting on the floor), 54 at y = 62 (3 px under the plank) and
 12 at y = 387 (3 px under the ball); Table_A's obj1 at 48 and 57 (under the table), obj3 at 23
@@ -25,7 +26,7 @@ import math
 import numpy as np
 from scipy.special import ndtr, ndtri
 
-from ..world import Level, check_many
+from ..world import IllegalReason, Level, check_many
 from ..world.objects import Ball, Compound, Container, Poly, Segment, WorldObject
 from .base import AgentError
 
@@ -141,8 +142,11 @@ class ObjectPrior(_Prior):
         illegal one down under what it overlaps; one with nothing legal below is dropped."""
         pts = pts.copy()
         pts[:, 1] = np.clip(pts[:, 1], *self._y_range(tool))
-        legal = self._legal(tool, pts)
-        bad = np.flatnonzero(~legal)
+        checks = check_many(self.level, [(tool, (x, y)) for x, y in pts])
+        legal = np.array([c.legal for c in checks], bool)
+        # Only a draw that overlaps a solid object is moved; one in a no-placement region or a
+        # goal area is drawn again (the published Unsupport runs have no mass under its region).
+        bad = np.flatnonzero([c.reason is IllegalReason.OVERLAP for c in checks])
         if not len(bad):
             return pts, legal
         x, y = pts[bad, 0], pts[bad, 1]

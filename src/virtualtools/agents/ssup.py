@@ -10,9 +10,12 @@ from it (numbered; the config field in brackets):
    starting guesses, to be replaced by the fitted configuration [n_init, threshold, epsilon,
    learning_rate, sigma_x, sigma_y]. n_sims = 4 and n_iters = 5 are the paper's (§3.1.2); the
    noise magnitudes 0.2/0.2 are the original code's (ORIGINAL-SEMANTICS §9).
-2. Prior (S2.1): the object's y is the centre of its bounding box; "the legal lowest and highest
-   positions" of the y truncation are the world's bottom and top; the x tails are full normals
-   centred on the box's edges, as written. Illegal draws are drawn again (prior.py).
+2. Prior (S2.1): the object's y is the centre of its bounding box; the x tails are full normals
+   centred on the box's edges, as written. "Truncated by the legal lowest and highest
+   positions" is read from the published runs (prior.py): y is clipped to the tool's range in
+   the world, and an illegal draw is moved down under what it overlaps rather than drawn again
+   (which puts the published point masses, e.g. 52 % of Prior + Simulator's Bridge placements
+   of obj1 at exactly y = 48 or 62, where they are).
 3. Policy (S2.3): the paper counts 2 + 6 parameters (tool weights and a position per tool). We
    also learn each Gaussian's log-sd per axis, initialised from the spread of that tool's n_init
    points, so that the policy can narrow onto a solution; the update is Eq. 2 with the Fisher
