@@ -51,6 +51,7 @@ COMMAND_MODULES = [
     "virtualtools.analysis.command",
     "virtualtools.levels.command",
     "virtualtools.agents.command",
+    "virtualtools.benchmark.command",
     "virtualtools.web.command",
 ]
 

@@ -1,0 +1,6 @@
+"""The benchmark: frozen evaluation setups, scoring of attempt logs and exact baselines
+(see docs/leaderboard.md). Imports neither Gymnasium nor matplotlib."""
+
+from .setups import FOLDS, SETUP_NAMES, Fold, SetupError, Setups, load_setups
+
+__all__ = ["FOLDS", "SETUP_NAMES", "Fold", "SetupError", "Setups", "load_setups"]

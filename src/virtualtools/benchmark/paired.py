@@ -1,0 +1,82 @@
+"""Paired comparison of two scored logs on the same setup: over folds (each fold's mean) and
+over levels (each test level's metric averaged over the folds that test it), with the paired
+t-test and the Wilcoxon signed-rank test (scipy), two-sided."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scoring import HEADLINE, LABELS, METRICS, LogError, Result
+
+
+@dataclass(frozen=True)
+class PairedTest:
+    """One metric, one unit (``folds`` or ``levels``): means, mean difference B - A, p-values."""
+
+    metric: str
+    unit: str
+    n: int
+    mean_a: float
+    mean_b: float
+    diff: float
+    t_p: float
+    wilcoxon_p: float
+
+
+def _tests(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    from scipy import stats
+
+    d = b - a
+    if len(d) < 2 or np.allclose(d, 0):
+        return math.nan, math.nan  # no variation: neither test is defined
+    t_p = float(stats.ttest_rel(b, a).pvalue)
+    try:
+        w_p = float(stats.wilcoxon(b, a).pvalue)
+    except ValueError:
+        w_p = math.nan
+    return t_p, w_p
+
+
+def paired(a: Result, b: Result, metrics: tuple[str, ...] = METRICS) -> list[PairedTest]:
+    """Paired tests of ``b`` against ``a`` for each metric, over folds and over levels."""
+    if a.setup != b.setup:
+        raise LogError(f"{a.source} is scored on {a.setup!r} but {b.source} on {b.setup!r}")
+    folds = sorted(set(a.per_fold.index) & set(b.per_fold.index))
+    if set(a.per_fold.index) != set(b.per_fold.index):
+        raise LogError(
+            f"{a.source} has folds {sorted(a.per_fold.index)}, {b.source} has {sorted(b.per_fold.index)}: "
+            "a paired test needs the same folds"
+        )
+    out = []
+    la = a.per_level.groupby("level")[list(METRICS)].mean()
+    lb = b.per_level.groupby("level")[list(METRICS)].mean()
+    levels = sorted(set(la.index) & set(lb.index))
+    for m in metrics:
+        for unit, xa, xb in (
+            ("folds", a.per_fold.loc[folds, m].to_numpy(float), b.per_fold.loc[folds, m].to_numpy(float)),
+            ("levels", la.loc[levels, m].to_numpy(float), lb.loc[levels, m].to_numpy(float)),
+        ):
+            ok = np.isfinite(xa) & np.isfinite(xb)
+            xa, xb = xa[ok], xb[ok]
+            t_p, w_p = _tests(xa, xb)
+            mean = lambda x: float(x.mean()) if len(x) else math.nan  # noqa: E731
+            out.append(PairedTest(m, unit, len(xa), mean(xa), mean(xb), mean(xb - xa), t_p, w_p))
+    return out
+
+
+def table(tests: list[PairedTest], name_a: str = "A", name_b: str = "B") -> str:
+    """The tests as aligned text lines, the headline metric first."""
+    head = (
+        f"{'metric':<26} {'over':<7} {'n':>3} {name_a[:10]:>10} {name_b[:10]:>10} {'B - A':>9} "
+        f"{'t p':>8} {'Wilcoxon p':>10}"
+    )
+    rows = [head]
+    for t in sorted(tests, key=lambda t: t.metric != HEADLINE):
+        rows.append(
+            f"{LABELS.get(t.metric, t.metric):<26} {t.unit:<7} {t.n:>3} {t.mean_a:>10.4f} {t.mean_b:>10.4f} "
+            f"{t.diff:>+9.4f} {t.t_p:>8.3g} {t.wilcoxon_p:>10.3g}"
+        )
+    return "\n".join(rows)
