@@ -158,6 +158,15 @@ def outcomes(level: Any, per_tool: int = PER_TOOL, seed: int = 0, executor: Any 
     return data
 
 
+def ranking(train_rewards: np.ndarray) -> np.ndarray:
+    """Candidate indices, best first, by mean reward over the training levels where each is
+    legal (NaN entries); a candidate legal on none comes last. Ties keep candidate order."""
+    legal = np.isfinite(train_rewards)
+    n = legal.sum(axis=0)
+    mean = np.where(n > 0, np.where(legal, train_rewards, 0.0).sum(axis=0) / np.maximum(n, 1), -np.inf)
+    return np.argsort(-mean, kind="stable")
+
+
 def ranking_log(
     setups: Setups,
     setup: str,
@@ -182,10 +191,7 @@ def ranking_log(
     slots, pts = candidates(per_tool, seed)
     rows = []
     for f in setups.setup(setup):
-        train = np.array([table[n][1]["reward"] for n in f.train])
-        with np.errstate(all="ignore"):
-            score = np.where(np.isfinite(train).any(axis=0), np.nanmean(train, axis=0), -np.inf)
-        order = np.argsort(-score, kind="stable")
+        order = ranking(np.array([table[n][1]["reward"] for n in f.train]))
         for name in f.test:
             tools, o = table[name]
             attempt = 0

@@ -208,10 +208,11 @@ def score_log(
         runs = sorted(set(g["run"]))
         at = np.array([solved.get(r, math.inf) for r in runs], float)
         counted = legal[legal["attempt"] <= legal["run"].map(solved).fillna(math.inf)]
-        m = level_metrics(at, float(g["simulations"].sum()), len(counted))
-        rows.append({"fold": f, "level": lvl, **m, "_solved_at": at})
+        sims = counted["simulations"].sum() + g.loc[g["outcome"] < 0, "simulations"].sum()
+        m = level_metrics(at, float(sims), len(counted))
+        rows.append({"fold": f, "level": lvl, **m, "solved_at": at})
     per_level = pd.DataFrame(rows)
-    result = from_level_metrics(setup, str(path), per_level.drop(columns="_solved_at"), notes)
+    result = from_level_metrics(setup, str(path), per_level.drop(columns="solved_at"), notes)
     if people is not None:
         _human_fit(result, per_level, setups, setup, people)
     return result
@@ -230,7 +231,7 @@ def _human_fit(result: Result, per_level: pd.DataFrame, setups: Setups, setup: s
         if g.empty:
             continue
         outcomes = {
-            r.level: SampleOutcomes.from_runs(np.where(np.isfinite(r._solved_at), r._solved_at, 11))
+            r.level: SampleOutcomes.from_runs(np.where(np.isfinite(r.solved_at), r.solved_at, 11))
             for r in g.itertuples()
         }
         score = compare(humans, [Dataset("agent", result.source, outcomes)], replicates=0, levels=sorted(outcomes))

@@ -1,0 +1,61 @@
+"""The exact random baseline (the grid's guessing rates, with replacement) and the cache-ranking
+baseline (real simulations; its log scores like any agent's)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import virtualtools as vt
+import virtualtools.benchmark.baselines as bl
+from virtualtools.benchmark import Fold, load_setups
+from virtualtools.benchmark.scoring import geometric_metrics, score_log
+from virtualtools.envs.levels import SUITE_DIR
+
+
+def test_the_guessing_rate_is_the_suites_grid_rate():
+    # HighShafts has the fewest legal grid points of the suite (812): the cheapest exact check.
+    level = vt.load_level(SUITE_DIR / "HighShafts.json")
+    meta = json.loads((SUITE_DIR / "HighShafts.json").read_text())["meta"]
+    assert meta["guessing_grid"]["step"] == bl.STEP and meta["guessing_grid"]["offset"] == bl.STEP / 2
+    rates = bl.guessing_rate(level)
+    for tool, (hits, legal) in meta["guessing_counts"].items():
+        assert rates[tool] == pytest.approx(hits / legal)
+    assert bl.guessing_rate(level) == rates  # read back from the cache
+
+
+def test_the_random_baseline_is_the_exact_expectation_per_level(monkeypatch):
+    s = load_setups()
+    rates = {n: {"a": 0.01 * (k % 7), "b": 0.05, "c": 0.0} for k, n in enumerate(s.test_levels("within_template"))}
+    monkeypatch.setattr(bl, "guessing_rate", lambda level, **k: rates[level.name])
+    monkeypatch.setattr(type(s), "level", lambda self, name, root=None: type("L", (), {"name": name})())
+    res = bl.random_baseline(s, "within_template")
+    f0 = s.fold("within_template", 0)
+    expect = np.mean([geometric_metrics(np.mean(list(rates[n].values())))["auccess10"] for n in f0.test])
+    assert res.per_fold.loc[0, "auccess10"] == pytest.approx(expect)
+    assert len(res.per_fold) == 10
+
+
+def test_the_ranking_baseline_plays_the_best_training_actions_first(tmp_path):
+    real = load_setups()
+    fold = Fold("within_template", 0, ("Basic_0", "Basic_1"), ("Basic_2",))
+    small = dataclasses.replace(real, folds={"within_template": (fold,)})
+    log = bl.ranking_log(small, "within_template", per_tool=8, seed=1)
+    train = np.array([bl.outcomes(real.level(n), 8, 1)["reward"] for n in fold.train])
+    slots, pts = bl.candidates(8, 1)
+    order = bl.ranking(train)
+    means = [np.nanmean(train[:, k]) for k in order if np.isfinite(train[:, k]).any()]
+    assert means == sorted(means, reverse=True)
+    assert list(zip(log["x"], log["y"])) == [tuple(pts[k]) for k in order[: len(log)]]
+    legal = log[log["outcome"] != "illegal"]
+    assert list(legal["attempt"]) == list(range(1, len(legal) + 1))
+    level = real.level("Basic_2")
+    for row in legal.itertuples():  # the logged outcomes are the engine's
+        assert vt.simulate(level, row.tool, (row.x, row.y)).success == (row.outcome == "success")
+    path = tmp_path / "ranking.csv"
+    log.to_csv(path, index=False)
+    res = score_log(path, small, "within_template")
+    assert res.per_fold.loc[0, "sims_per_attempt"] == 0
