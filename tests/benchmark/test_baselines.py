@@ -59,3 +59,35 @@ def test_the_ranking_baseline_plays_the_best_training_actions_first(tmp_path):
     log.to_csv(path, index=False)
     res = score_log(path, small, "within_template")
     assert res.per_fold.loc[0, "sims_per_attempt"] == 0
+
+
+def test_the_packages_agents_play_a_setup_into_a_scorable_log(tmp_path):
+    from virtualtools.benchmark.agents import agent_log
+
+    real = load_setups()
+    small = dataclasses.replace(
+        real, folds={"within_template": (Fold("within_template", 0, ("Basic_0",), ("Basic_2", "Basic_5")),)}
+    )
+    log = agent_log("ssup", small, "within_template", runs=2, seed=3)
+    again = agent_log("ssup", small, "within_template", runs=2, seed=3)
+    assert log.equals(again)  # seeded
+    assert set(log["level"]) == {"Basic_2", "Basic_5"} and set(log["run"]) == {0, 1}
+    assert (log["simulations"] >= 0).all() and log.groupby(["level", "run"])["simulations"].sum().gt(0).all()
+    level = real.level("Basic_2")
+    for row in log[log["level"] == "Basic_2"].itertuples():
+        assert vt.simulate(level, row.tool, (row.x, row.y)).success == (row.outcome == "success")
+    path = tmp_path / "ssup.csv"
+    log.to_csv(path, index=False)
+    res = score_log(path, small, "within_template")
+    assert res.per_fold.loc[0, "sims_per_attempt"] > 0
+
+
+def test_peoples_row_scores_their_counted_placements(humans):
+    from virtualtools.analysis import read_people
+
+    s = load_setups()
+    res = bl.people_result(s, "generated_to_people", humans)
+    people = read_people(humans)
+    basic = res.per_level[(res.per_level["fold"] == 0) & (res.per_level["level"] == "Basic")].iloc[0]
+    assert basic["solved10"] == pytest.approx(people.outcomes["Basic"].curve(10)[-1])
+    assert res.per_fold["auccess10"].nunique() == 1 and len(res.per_fold) == 10

@@ -204,3 +204,23 @@ def ranking_log(
                 if outcome == "success" or attempt >= max_attempts:
                     break
     return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def people_result(setups: Setups, setup: str, people: str | Path) -> Result:
+    """People's own row on the test levels with people's data: their solve counts (counted
+    placements, PAPER-METRICS H3-H5) scored as an agent's, fold by fold (they are the same in
+    every fold). People had 120 s and no attempt limit, so their curve goes on after 10."""
+    from ..analysis.loading import read_people
+    from .scoring import level_metrics
+
+    humans = read_people(people)
+    rows = []
+    for f in setups.setup(setup):
+        for lv in f.test:
+            if lv in setups.people and lv in humans.outcomes:
+                rows.append({"fold": f.index, "level": lv, **level_metrics(humans.outcomes[lv].solve_at)})
+    if not rows:
+        from .setups import SetupError
+
+        raise SetupError(f"no test level of {setup!r} has people's data in {people}")
+    return from_level_metrics(setup, f"people ({people})", pd.DataFrame(rows), humans.notes)

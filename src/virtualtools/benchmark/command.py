@@ -94,26 +94,41 @@ def compare_cmd(
 
 
 def baseline(
-    kind: Annotated[str, typer.Argument(help="random (exact, from the guessing rates) or ranking (cache ranking).")],
+    kind: Annotated[
+        str,
+        typer.Argument(
+            help="random (exact, from the guessing rates), ranking (cache ranking), people (their own row), "
+            "or an agent of vtools run (ssup, prior_sim, prior_update, sim_update, guessing)."
+        ),
+    ],
     setup: Annotated[str, typer.Option("--setup", help=SETUP_HELP)],
     levels: Annotated[Path | None, typer.Option("--levels", help=LEVELS_HELP)] = None,
     humans: Annotated[Path | None, typer.Option("--humans", help=HUMANS_HELP)] = None,
-    out: Annotated[Path | None, typer.Option("--out", help="ranking: write its attempt log here.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="ranking and agents: write the attempt log here.")] = None,
     per_tool: Annotated[int, typer.Option("--per-tool", min=1, help="ranking: candidates per tool slot.")] = 50,
-    seed: Annotated[int, typer.Option("--seed", min=0, help="ranking: the candidates' seed.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="ranking: the candidates' seed; agents: the runs'.")] = 0,
+    runs: Annotated[int, typer.Option("--runs", min=1, help="agents: runs per fold and level.")] = 1,
     executor: Annotated[str, typer.Option(help="serial, pool, a number of processes, or ray")] = "serial",
     json_out: Annotated[Path | None, typer.Option("--json", help="Also write the scores to this JSON file.")] = None,
 ) -> None:
-    """A baseline on every fold of a setup: ``random`` prints the exact expected scores;
-    ``ranking`` plays the cache-ranking baseline, writes its log (--out) and scores it."""
+    """A reference row on every fold of a setup: ``random`` prints the exact expected scores,
+    ``people`` people's own; ``ranking`` and the agents play, write their log (--out) and score it."""
     from ..agents.command import _executor
+    from ..experiment.runner import AGENTS
     from ..world.executors import close_shared
-    from .baselines import random_baseline, ranking_log
+    from .agents import agent_log
+    from .baselines import people_result, random_baseline, ranking_log
     from .scoring import score_log
 
     name = _check_setup(setup)
     setups = load_setups()
-    if setups.needs_people(name) and levels is None:
+    if kind not in ("random", "ranking", "people", *AGENTS):
+        raise CliError(f"no baseline {kind!r}; the baselines are random, ranking, people and {', '.join(AGENTS)}")
+    if kind in ("ranking", *AGENTS) and out is None:
+        raise CliError(f"{kind} plays the levels and writes an attempt log: give --out FILE")
+    if kind == "people" and humans is None:
+        raise CliError("people's row needs --humans (FullGameSuccessData.csv)")
+    if kind != "people" and setups.needs_people(name) and levels is None:
         raise CliError(
             f"setup {name!r} tests levels with people's data: give --levels (e.g. ../shared/tool-games/levels)"
         )
@@ -122,15 +137,16 @@ def baseline(
         if kind == "random":
             result = random_baseline(setups, name, people_levels=levels, people=humans, executor=ex,
                                      progress=lambda n, p: stderr.print(f"{n}: p = {p:.4f}"))  # fmt: skip
-        elif kind == "ranking":
-            if out is None:
-                raise CliError("the ranking baseline writes an attempt log: give --out FILE")
-            log = ranking_log(setups, name, per_tool=per_tool, seed=seed, people_levels=levels, executor=ex,
-                              progress=lambda n: stderr.print(f"{n}: simulated"))  # fmt: skip
+        elif kind == "people":
+            result = people_result(setups, name, humans)
+        else:
+            if kind == "ranking":
+                log = ranking_log(setups, name, per_tool=per_tool, seed=seed, people_levels=levels, executor=ex,
+                                  progress=lambda n: stderr.print(f"{n}: simulated"))  # fmt: skip
+            else:
+                log = agent_log(kind, setups, name, runs=runs, seed=seed, people_levels=levels, executor=ex)
             log.to_csv(out, index=False)
             result = score_log(out, setups, name, people=humans)
-        else:
-            raise CliError(f"no baseline {kind!r}; the baselines are random and ranking")
     finally:
         close_shared()
     typer.echo(result.table())
