@@ -38,6 +38,11 @@ LABELS = {
     "solved10": "solved within 10",
     "attempts": "mean attempts (of 10)",
     "sims_per_attempt": "simulations per attempt",
+    "total_abcs": "total ABCS vs people",
+    "attempt_rmse": "attempts RMSE vs people",
+    "accuracy_rmse": "accuracy RMSE vs people",
+    "r_attempts": "r(attempts) with people",
+    "r_accuracy": "r(accuracy) with people",
 }
 HUMAN_METRICS = ("total_abcs", "attempt_rmse", "accuracy_rmse", "r_attempts", "r_accuracy")
 
@@ -88,7 +93,9 @@ class Result:
         out = {}
         for c in self.per_fold.columns:
             v = self.per_fold[c].to_numpy(float)
-            out[c] = (float(np.nanmean(v)), float(np.nanstd(v, ddof=1)) if np.isfinite(v).sum() > 1 else math.nan)
+            n = int(np.isfinite(v).sum())
+            mean = float(np.nanmean(v)) if n else math.nan
+            out[c] = (mean, float(np.nanstd(v, ddof=1)) if n > 1 else math.nan)
         return out
 
     def table(self) -> str:
