@@ -44,9 +44,16 @@ def _write_json(result, path: Path | None) -> None:
     if path is None:
         return
     clean = lambda v: None if isinstance(v, float) and not math.isfinite(v) else v  # noqa: E731
+    from .. import engine_version
+
+    setups = load_setups()
+    source = Path(result.source).name if Path(result.source).suffix == ".csv" else result.source
     data = {
         "setup": result.setup,
-        "source": result.source,
+        "source": source,  # a log by its file name: no machine path in a file one may commit
+        "setups_version": setups.version,
+        "setups_hash": setups.hash,
+        "engine": engine_version(),
         "summary": {k: {"mean": clean(m), "sd": clean(s)} for k, (m, s) in result.summary().items()},
         "folds": {int(f): {k: clean(float(v)) for k, v in row.items()} for f, row in result.per_fold.iterrows()},
         "notes": result.notes,
