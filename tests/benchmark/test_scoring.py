@@ -81,7 +81,7 @@ def test_a_log_is_scored_per_level_then_per_fold(tmp_path):
 def test_illegal_rows_and_rows_after_a_success_do_not_count(tmp_path):
     s = load_setups()
     df = log(lambda f, lv, r: 2)
-    extra = df[df["attempt"] == 1].assign(outcome="illegal", attempt=0, simulations=5)
+    extra = df[df["attempt"] == 1].assign(outcome="illegal", attempt="", simulations=5)
     after = df[df["attempt"] == 2].assign(attempt=3, outcome="failure")
     res = score_log(write(pd.concat([df, extra, after]), tmp_path), s, SETUP)
     assert res.per_fold["solved10"].eq(1).all() and res.per_fold["attempts"].eq(2).all()
@@ -94,8 +94,8 @@ def test_illegal_rows_and_rows_after_a_success_do_not_count(tmp_path):
     [
         (lambda d: d.drop(columns="outcome"), r"missing column\(s\) \['outcome'\]"),
         (lambda d: d.assign(setup="cross_template"), "setup 'cross_template', but this is scored as 'within_template'"),
-        (lambda d: d.assign(outcome=d["outcome"].where(d.index != 4, "won")), "row 6: outcome 'won'"),
-        (lambda d: d.assign(x=d["x"].astype(object).where(d.index != 0, "left")), "row 2: column 'x' is 'left'"),
+        (lambda d: d.assign(outcome=d["outcome"].where(d.index != 4, "won")), "line 6: outcome 'won'"),
+        (lambda d: d.assign(x=d["x"].astype(object).where(d.index != 0, "left")), "line 2: column 'x' is 'left'"),
         (lambda d: d.assign(fold=d["fold"].where(d.index != 0, 12)), "fold 12, but 'within_template' has folds 0..9"),
         (lambda d: d.assign(simulations=-1), "column 'simulations' is '-1', expected a number >= 0"),
         (
@@ -113,6 +113,14 @@ def test_a_malformed_log_is_refused_with_what_is_wrong(tmp_path, edit, message):
     df = edit(log(lambda f, lv, r: 3))
     with pytest.raises(LogError, match=message):
         score_log(write(df, tmp_path), load_setups(), SETUP)
+
+
+def test_an_empty_or_absent_file_is_refused(tmp_path):
+    (tmp_path / "empty.csv").write_text("")
+    with pytest.raises(LogError, match="empty.csv: not a readable CSV"):
+        score_log(tmp_path / "empty.csv", load_setups(), SETUP)
+    with pytest.raises(LogError, match="absent.csv: no such file"):
+        score_log(tmp_path / "absent.csv", load_setups(), SETUP)
 
 
 def test_a_partial_log_is_scored_only_when_asked(tmp_path):

@@ -130,10 +130,15 @@ def read_log(path: str | Path, setups: Setups, setup: str, *, partial: bool = Fa
                        f"found {list(df.columns)}")  # fmt: skip
     if df.empty:
         raise LogError(f"{path}: no rows")
-    row = lambda i: f"{path}: row {int(i) + 2}"  # noqa: E731  (header is line 1)
+    row = lambda i: f"{path}: line {int(i) + 2}"  # noqa: E731  (the header is line 1)
     bad = df.index[df["setup"].str.strip() != setup]
     if len(bad):
         raise LogError(f"{row(bad[0])}: setup {df['setup'][bad[0]]!r}, but this is scored as {setup!r}")
+    outcome = df["outcome"].str.strip().str.lower().map(OUTCOMES)
+    if outcome.isna().any():
+        i = df.index[outcome.isna()][0]
+        raise LogError(f"{row(i)}: outcome {df['outcome'][i]!r}, expected success, failure or illegal")
+    df.loc[outcome < 0, "attempt"] = "0"  # an illegal placement is no attempt: its number is ignored
     out = pd.DataFrame({"level": df["level"].str.strip(), "tool": df["tool"]})
     for col, what in (("fold", "int"), ("attempt", "int"), ("x", "num"), ("y", "num"), ("simulations", "count")):
         num = pd.to_numeric(df[col].str.strip(), errors="coerce")
@@ -151,10 +156,6 @@ def read_log(path: str | Path, setups: Setups, setup: str, *, partial: bool = Fa
     if out["run"].isna().any():
         i = df.index[out["run"].isna()][0]
         raise LogError(f"{row(i)}: column 'run' is {df['run'][i]!r}, expected an integer")
-    outcome = df["outcome"].str.strip().str.lower().map(OUTCOMES)
-    if outcome.isna().any():
-        i = df.index[outcome.isna()][0]
-        raise LogError(f"{row(i)}: outcome {df['outcome'][i]!r}, expected success, failure or illegal")
     out["outcome"] = outcome.astype(int)
     folds = setups.setup(setup)
     for i in out.index[(out["fold"] < 0) | (out["fold"] >= len(folds))][:1]:
