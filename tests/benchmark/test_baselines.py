@@ -91,3 +91,23 @@ def test_peoples_row_scores_their_counted_placements(humans):
     basic = res.per_level[(res.per_level["fold"] == 0) & (res.per_level["level"] == "Basic")].iloc[0]
     assert basic["solved10"] == pytest.approx(people.outcomes["Basic"].curve(10)[-1])
     assert res.per_fold["auccess10"].nunique() == 1 and len(res.per_fold) == 10
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["baseline", "nope", "--setup", "within_template"], "no baseline 'nope'"),
+        (["baseline", "ranking", "--setup", "within_template"], "give --out FILE"),
+        (["baseline", "ssup", "--setup", "within_template"], "give --out FILE"),
+        (["baseline", "random", "--setup", "generated_to_people"], "give --levels"),
+        (["baseline", "people", "--setup", "generated_to_people"], "needs --humans"),
+        (["baseline", "random", "--setup", "within"], "no setup 'within'"),
+    ],
+)
+def test_the_baseline_command_refuses_in_one_line(args, message):
+    from typer.testing import CliRunner
+
+    from virtualtools.cli import app
+
+    out = CliRunner().invoke(app, args)
+    assert out.exit_code == 1 and message in out.output, out.output
