@@ -111,3 +111,16 @@ def test_the_baseline_command_refuses_in_one_line(args, message):
 
     out = CliRunner().invoke(app, args)
     assert out.exit_code == 1 and message in out.output, out.output
+
+
+def test_the_random_rows_human_fit_scores_guessing_capped_at_ten(monkeypatch, humans, shared_levels):
+    from virtualtools.analysis import read_people
+    from virtualtools.analysis.metrics import rmse
+
+    s = load_setups()
+    monkeypatch.setattr(bl, "guessing_rate", lambda level, **k: {"a": 0.1, "b": 0.0, "c": 0.05})
+    res = bl.random_baseline(s, "generated_to_people", people_levels=shared_levels, people=humans)
+    people = read_people(humans)
+    h = [people.outcomes[n].mean_attempts() for n in s.fold("generated_to_people", 0).test]
+    expect = rmse([geometric_metrics(0.05)["attempts"]] * len(h), h)  # E[min(G, 10)], as an agent's
+    assert res.per_fold.loc[0, "attempt_rmse"] == pytest.approx(expect)

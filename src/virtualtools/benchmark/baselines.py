@@ -98,7 +98,7 @@ def random_baseline(
 def _guessing_fit(result: Result, setups: Setups, setup: str, p: dict[str, float], people: str | Path) -> None:
     from ..analysis.loading import Dataset, read_people
     from ..analysis.metrics import compare
-    from ..analysis.outcomes import GuessingOutcomes
+    from ..analysis.outcomes import Conventions, GuessingOutcomes
     from .scoring import HUMAN_METRICS
 
     humans = read_people(people)
@@ -107,7 +107,8 @@ def _guessing_fit(result: Result, setups: Setups, setup: str, p: dict[str, float
         lv = sorted(x for x in f.test if x in setups.people and x in humans.outcomes)
         if lv:
             ds = Dataset("guessing", "exact", {x: GuessingOutcomes(p[x], capped=True) for x in lv})
-            m = compare(humans, [ds], replicates=0, levels=lv).models[0]
+            # guessing_capped: scored like every other row's 10-attempt runs (analysis rules G2, G3)
+            m = compare(humans, [ds], conventions=Conventions(guessing_capped=True), replicates=0, levels=lv).models[0]
             fit.append({"fold": f.index, **{k: getattr(m, k) for k in HUMAN_METRICS}})
     if fit:
         result.per_fold = result.per_fold.join(pd.DataFrame(fit).set_index("fold"))
