@@ -124,3 +124,17 @@ def test_the_random_rows_human_fit_scores_guessing_capped_at_ten(monkeypatch, hu
     h = [people.outcomes[n].mean_attempts() for n in s.fold("generated_to_people", 0).test]
     expect = rmse([geometric_metrics(0.05)["attempts"]] * len(h), h)  # E[min(G, 10)], as an agent's
     assert res.per_fold.loc[0, "attempt_rmse"] == pytest.approx(expect)
+
+
+def test_ssup_samples_uniformly_on_a_level_with_no_dynamic_object():
+    from virtualtools.benchmark.agents import agent_log
+
+    real = load_setups()
+    assert not real.level("Delivery_0").dynamic_objects()  # the target is the placed tool
+    small = dataclasses.replace(
+        real, folds={"within_template": (Fold("within_template", 0, ("Basic_0",), ("Delivery_0", "Basic_2")),)}
+    )
+    log = agent_log("ssup", small, "within_template", seed=1)
+    assert set(log["level"]) == {"Delivery_0", "Basic_2"}
+    assert log.attrs["notes"] and "uniform prior on 1 level(s)" in log.attrs["notes"][0]
+    assert agent_log("sim_update", small, "within_template", seed=1).attrs["notes"] == []  # uniform anyway

@@ -4,7 +4,9 @@ written as an attempt log that :func:`~virtualtools.benchmark.scoring.score_log`
 They learn nothing across levels, so a fold's training levels are not used; each (fold, level,
 run) is one independent run seeded from (seed, "fold/level", run) (``agents.base.run_seed``), so
 the log does not depend on the executor. ``simulations`` is the number of imagined simulations
-the agent ran before that placement and after the previous one.
+the agent ran before that placement and after the previous one. The SSUP family's object prior
+needs a dynamic object; on a level without one (the Delivery template, whose target is the
+placed tool) those agents sample from the uniform prior instead, with a note.
 """
 
 from __future__ import annotations
@@ -63,11 +65,18 @@ def agent_log(
     """``runs`` runs of ``agent`` (a name of ``vtools run --agent``) on every test level of every
     fold of ``setup``, ``attempts`` placements at most: the attempt log (``COLUMNS`` + run)."""
     from ..agents.base import run_seed
+    from ..agents.ssup import VARIANTS
     from ..world.executors import resolve_executor
 
     levels = {n: setups.level(n, people_levels) for n in setups.test_levels(setup)}
+    # The object prior needs a dynamic object; a level whose target is the placed tool itself
+    # (the Delivery template) has none, so the SSUP family samples uniformly there instead.
+    switched: list[str] = []
+    if agent in VARIANTS and VARIANTS[agent].get("prior", (config or {}).get("prior", "object")) == "object":
+        switched = [n for n, lv in levels.items() if not lv.dynamic_objects()]
+    configs = {n: {**(config or {}), "prior": "uniform"} if n in switched else config for n in levels}
     jobs = [
-        _Job(agent, config, levels[lv], setup, f.index, r, run_seed(seed, f"{f.index}/{lv}", r), attempts)
+        _Job(agent, configs[lv], levels[lv], setup, f.index, r, run_seed(seed, f"{f.index}/{lv}", r), attempts)
         for f in setups.setup(setup)
         for lv in f.test
         for r in range(runs)
@@ -77,4 +86,10 @@ def agent_log(
         rows += done
         if progress:
             progress(1)
-    return pd.DataFrame(rows, columns=[*COLUMNS, "run"])
+    log = pd.DataFrame(rows, columns=[*COLUMNS, "run"])
+    log.attrs["notes"] = (
+        [f"note: {agent} used the uniform prior on {len(switched)} level(s) with no dynamic object: {switched[:6]}"]
+        if switched
+        else []
+    )
+    return log

@@ -154,6 +154,7 @@ def baseline(
                 log = agent_log(kind, setups, name, runs=runs, seed=seed, people_levels=levels, executor=ex)
             log.to_csv(out, index=False)
             result = score_log(out, setups, name, people=humans)
+            result.notes += log.attrs.get("notes", [])
     finally:
         close_shared()
     typer.echo(result.table())
