@@ -70,13 +70,13 @@ def paired(a: Result, b: Result, metrics: tuple[str, ...] = METRICS) -> list[Pai
 def table(tests: list[PairedTest], name_a: str = "A", name_b: str = "B") -> str:
     """The tests as aligned text lines, the headline metric first."""
     head = (
-        f"{'metric':<26} {'over':<7} {'n':>3} {name_a[:10]:>10} {name_b[:10]:>10} {'B - A':>9} "
+        f"{'metric':<26} {'over':<7} {'n':>3} {name_a[:12]:>12} {name_b[:12]:>12} {'B - A':>9} "
         f"{'t p':>8} {'Wilcoxon p':>10}"
     )
     rows = [head]
     for t in sorted(tests, key=lambda t: t.metric != HEADLINE):
         rows.append(
-            f"{LABELS.get(t.metric, t.metric):<26} {t.unit:<7} {t.n:>3} {t.mean_a:>10.4f} {t.mean_b:>10.4f} "
+            f"{LABELS.get(t.metric, t.metric):<26} {t.unit:<7} {t.n:>3} {t.mean_a:>12.4f} {t.mean_b:>12.4f} "
             f"{t.diff:>+9.4f} {t.t_p:>8.3g} {t.wilcoxon_p:>10.3g}"
         )
     return "\n".join(rows)
