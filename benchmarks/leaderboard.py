@@ -21,6 +21,18 @@ ROWS = {
 }
 MAIN = ("auccess10", "auccess100", "solved10", "attempts", "sims_per_attempt")
 HUMAN = ("total_abcs", "attempt_rmse", "accuracy_rmse", "r_attempts", "r_accuracy")
+LABELS = {
+    "auccess10": "AUCCESS@10",
+    "auccess100": "AUCCESS@100",
+    "solved10": "solved within 10",
+    "attempts": "mean attempts",
+    "sims_per_attempt": "simulations / attempt",
+    "total_abcs": "total ABCS",
+    "attempt_rmse": "attempts RMSE",
+    "accuracy_rmse": "accuracy RMSE",
+    "r_attempts": "r(attempts)",
+    "r_accuracy": "r(accuracy)",
+}
 SETUPS = ("within_template", "cross_template", "generated_to_people")
 
 
@@ -34,7 +46,7 @@ def cell(entry: dict | None, digits: int = 3) -> str:
 
 
 def table(folder: Path, setup: str, columns: tuple[str, ...]) -> list[str]:
-    lines = ["| row | " + " | ".join(columns) + " |", "|---" * (len(columns) + 1) + "|"]
+    lines = ["| row | " + " | ".join(LABELS[c] for c in columns) + " |", "|---" * (len(columns) + 1) + "|"]
     for key, label in ROWS.items():
         path = folder / f"{setup}-{key}.json"
         if not path.is_file():
