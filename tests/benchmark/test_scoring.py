@@ -168,3 +168,14 @@ def test_human_fit_metrics_on_the_levels_with_peoples_data(tmp_path, humans):
     for k in ("total_abcs", "attempt_rmse", "accuracy_rmse", "r_attempts"):
         assert k in res.per_fold.columns and np.isfinite(res.per_fold[k]).all()
     assert 0 < res.per_fold["total_abcs"].iloc[0] < 20
+
+
+def test_paired_tests_need_the_same_setup_and_folds(tmp_path):
+    s = load_setups()
+    a = score_log(write(log(lambda f, lv, r: 2), tmp_path, "a.csv"), s, SETUP)
+    part = score_log(write(log(lambda f, lv, r: 2, folds={0, 1}), tmp_path, "p.csv"), s, SETUP, partial=True)
+    with pytest.raises(LogError, match="needs the same folds"):
+        paired(a, part)
+    other = write(log(lambda f, lv, r: 2, setup="cross_template"), tmp_path, "c.csv")
+    out = CliRunner().invoke(app, ["compare", str(tmp_path / "a.csv"), str(other)])
+    assert out.exit_code == 1 and "is a log of 'within_template' but" in out.output
