@@ -16,19 +16,19 @@ Goal: p95 <= 250 ms on the project's 2-core machine.
 from __future__ import annotations
 
 import argparse
+import asyncio
 import json
 import random
 import statistics
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
 import httpx
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "web"))
-from serverproc import ServerProcess  # noqa: E402
+from serverproc import ADMIN, ServerProcess  # noqa: E402
 
 from virtualtools import load_level  # noqa: E402
 from virtualtools.web.experiment import SUITE  # noqa: E402
@@ -36,44 +36,92 @@ from virtualtools.web.experiment import SUITE  # noqa: E402
 EVENT = "placement"
 
 
-def client(url: str, i: int, n: int, positions, think: float, lat: list[float], errors: list[str]) -> None:
+class Conn:
+    """One keep-alive HTTP/1.1 connection (asyncio streams): a load generator light enough that
+    100 of them leave the 2 cores to the server, as participants' own machines would."""
+
+    def __init__(self, host: str, port: int):
+        self.host, self.port = host, port
+        self.r = self.w = None
+
+    async def request(self, method: str, path: str, body=None, headers=None) -> tuple[int, dict]:
+        if self.w is None:
+            self.r, self.w = await asyncio.open_connection(self.host, self.port)
+        data = json.dumps(body).encode() if body is not None else b""
+        head = f"{method} {path} HTTP/1.1\r\nHost: {self.host}\r\nContent-Type: application/json\r\n"
+        head += "".join(f"{k}: {v}\r\n" for k, v in (headers or {}).items())
+        self.w.write((head + f"Content-Length: {len(data)}\r\n\r\n").encode() + data)
+        try:
+            status_line = await self.r.readline()
+            length = 0
+            while (line := await self.r.readline()) not in (b"\r\n", b""):
+                k, _, v = line.decode().partition(":")
+                if k.lower() == "content-length":
+                    length = int(v)
+            payload = await self.r.readexactly(length)
+        except (OSError, asyncio.IncompleteReadError):
+            self.close()
+            raise
+        return int(status_line.split()[1]), json.loads(payload or b"null")
+
+    def close(self) -> None:
+        if self.w is not None:
+            self.w.close()
+        self.r = self.w = None
+
+
+async def client(host, port, i: int, n: int, positions, think: float, lat: list[float], errors: list[str]) -> None:
+    """One participant: the page's protocol (one event in flight, sequence numbers, retries)."""
     rng = random.Random(i)
-    with httpx.Client(base_url=url, timeout=30) as c:
-        r = c.post("/api/session", json={"PROLIFIC_PID": f"B{i}", "STUDY_ID": "BENCH", "SESSION_ID": "x"}).json()
-        sid, tok, seq = r["session_id"], r["token"], r["state"]["next_seq"]
-        h = {"X-Session-Token": tok}
+    c = Conn(host, port)
+    _, r = await c.request("POST", "/api/session", {"PROLIFIC_PID": f"B{i}", "STUDY_ID": "BENCH", "SESSION_ID": "x"})
+    sid, seq = r["session_id"], r["state"]["next_seq"]
+    h = {"X-Session-Token": r["token"]}
 
-        def send(type_, payload):
-            nonlocal seq
-            ev = {"seq": seq, "type": type_, "payload": payload, "client_ms": 1000}
-            for _ in range(20):
-                t = time.perf_counter()
-                try:
-                    resp = c.post(f"/api/session/{sid}/events", json=ev, headers=h)
-                except httpx.HTTPError:
-                    time.sleep(0.2)
-                    continue
-                if resp.status_code == 200:
-                    seq += 1
-                    return time.perf_counter() - t, resp.json()
-                errors.append(f"{resp.status_code} {resp.text[:200]}")
-                return None, None
-            errors.append("gave up")
+    async def send(type_, payload):
+        nonlocal seq
+        ev = {"seq": seq, "type": type_, "payload": payload, "client_ms": 1000}
+        for _ in range(20):
+            t = time.perf_counter()
+            try:
+                status, ack = await c.request("POST", f"/api/session/{sid}/events", ev, h)
+            except (OSError, asyncio.IncompleteReadError):
+                await asyncio.sleep(0.2)
+                continue
+            if status == 200:
+                seq += 1
+                return time.perf_counter() - t, ack
+            errors.append(f"{status} {ack}"[:200])
             return None, None
+        errors.append("gave up")
+        return None, None
 
-        send("consent", {"agree": True, "version": "1"})
-        send("instructions_done", {})
-        for k in range(n):
-            if think:
-                time.sleep(rng.expovariate(1 / think))
-            tool, (x, y) = positions[(i + k) % len(positions)]
-            if EVENT == "heartbeat":
-                dt, ack = send("heartbeat", {"k": k})
-            else:
-                payload = {"level": "Playground", "tool": tool, "x": x, "y": y, "legal": True, "success": False}
-                dt, ack = send("placement", payload)
-            if dt is not None:
-                lat.append(dt)
+    await send("consent", {"agree": True, "version": "1"})
+    await send("instructions_done", {})
+    for k in range(n):
+        if think:
+            await asyncio.sleep(rng.expovariate(1 / think))
+        tool, (x, y) = positions[(i + k) % len(positions)]
+        if EVENT == "heartbeat":
+            dt, ack = await send("heartbeat", {"k": k})
+        else:
+            payload = {"level": "Playground", "tool": tool, "x": x, "y": y, "legal": True, "success": False}
+            dt, ack = await send("placement", payload)
+        if dt is not None:
+            lat.append(dt)
+    c.close()
+
+
+async def run_clients(url: str, args, positions, lat, errors) -> None:
+    host, port = url.rsplit("//", 1)[1].split(":")
+    await asyncio.gather(
+        *(client(host, int(port), i, args.placements, positions, args.think, lat, errors) for i in range(args.clients))
+    )
+
+
+def backlog(url: str) -> dict:
+    r = httpx.get(url + "/admin/status", headers={"Authorization": f"Bearer {ADMIN}"}, timeout=60)
+    return r.json()
 
 
 def main() -> None:
@@ -97,15 +145,15 @@ def main() -> None:
         errors: list[str] = []
         try:
             t0 = time.perf_counter()
-            threads = [
-                threading.Thread(target=client, args=(srv.url, i, args.placements, positions, args.think, lat, errors))
-                for i in range(args.clients)
-            ]
-            for th in threads:
-                th.start()
-            for th in threads:
-                th.join()
+            asyncio.run(run_clients(srv.url, args, positions, lat, errors))
             wall = time.perf_counter() - t0
+            # The re-simulations the acknowledgements did not wait for: how many were left
+            # when the last client finished, and how long until none are.
+            left = backlog(srv.url)["resimulation"]["pending"]
+            while backlog(srv.url)["resimulation"]["pending"]:
+                time.sleep(0.2)
+            drained = time.perf_counter() - t0
+            status = backlog(srv.url)
         finally:
             srv.stop()
     lat.sort()
@@ -120,6 +168,9 @@ def main() -> None:
         "p95_ms": round(q[94] * 1000, 1),
         "max_ms": round(lat[-1] * 1000, 1),
         "wall_s": round(wall, 1),
+        "resimulations_pending_at_end": left,
+        "all_resimulated_after_s": round(drained, 1),
+        "group_commits": status["commits"],
     }
     print(json.dumps(out, indent=1))
     if errors:

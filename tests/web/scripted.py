@@ -132,5 +132,6 @@ class Participant:
         for name in ("Practice_1", "Practice_2"):
             assert self.state()["level"] == name
             tool, x, y = PRACTICE_SOLUTIONS[name]
-            assert self.place(tool, x, y, True)["server_success"] is True
+            assert self.place(tool, x, y, True)["server_outcome"] == "pending"
+            # Accepted before the time limit only if the server's re-simulation solved it.
             assert self.advance()["accepted"]

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import httpx
 import pytest
+import sqlalchemy as sa
 from serverproc import ADMIN, ServerProcess
 
 from virtualtools import check_placement, load_level, simulate
@@ -218,7 +219,14 @@ def test_a_participant_plays_through_and_the_export_matches(server, browser, tmp
     # Every placement the page made, practice and illegal clicks included: server == page.
     events = list(csv.DictReader(io.StringIO(httpx.get(server.url + "/admin/events.csv", headers=auth).text)))
     acks = [json.loads(e["ack"]) for e in events if e["type"] in ("placement", "illegal_click")]
-    assert len(acks) == len(me.done) and all(a["match"] for a in acks)
+    assert len(acks) == len(me.done) and all(a["server_outcome"] == "pending" for a in acks)
+    # The export has settled every re-simulation; the placements table holds them all.
+    engine = sa.create_engine(f"sqlite:///{server.db_url}")
+    with engine.connect() as conn:
+        sims = conn.execute(sa.text("select client_legal, server_legal, match from placements order by id")).all()
+    engine.dispose()
+    assert [bool(r.client_legal) for r in sims] == [d[4] for d in me.done]
+    assert all(r.match for r in sims) and all(r.server_legal is not None for r in sims)
     assert [e["seq"] for e in events] == [str(i) for i in range(len(events))]
     assert {"reset", "success_seen", "context", "advance"} <= {e["type"] for e in events}
 

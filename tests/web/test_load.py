@@ -33,8 +33,8 @@ def scripted(url, i, results, errors):
             p.through_practice(0.35)
             for _ in range(3):
                 tool, x, y = solution(p.state()["level"])
-                assert p.place(tool, float(x), float(y), True)["server_success"] is True
-                assert p.advance()["accepted"]
+                assert p.place(tool, float(x), float(y), True)["accepted"]
+                assert p.advance()["accepted"]  # the export below checks the server's outcomes
             p.send("debrief_done")
             status, done = p.t.complete(p.sid, p.token, p.seq)
             assert status == 200, done

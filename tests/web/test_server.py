@@ -8,6 +8,7 @@ import csv
 import io
 import json
 import random
+import time
 
 import pytest
 from fastapi.testclient import TestClient
@@ -192,3 +193,19 @@ def test_vtools_serve_is_a_command():
 
     r = CliRunner().invoke(app, ["serve", "--help"])
     assert r.exit_code == 0 and "--experiment" in r.output and "--db" in r.output
+
+
+def test_the_server_resimulates_in_the_background_and_reports_the_backlog(client):
+    p = Participant(HttpTransport(client), "BG1")
+    p.send("consent", {"agree": True, "version": "1"})
+    p.send("instructions_done")
+    ack = p.place("obj1", 300.0, 400.0, False)
+    assert ack["server_outcome"] == "pending"
+    assert client.get("/admin/status").status_code == 403
+    for _ in range(600):
+        status = admin(client, "/admin/status").json()
+        if status["resimulation"]["pending"] == 0:
+            break
+        time.sleep(0.05)
+    assert status["resimulation"]["pending"] == 0 and status["resimulation"]["worker_running"]
+    assert status["resimulation"]["placements"] == 1 and status["commits"]["events"] >= 3

@@ -43,9 +43,20 @@ def test_a_participant_goes_through_the_procedure_and_the_export_has_every_place
         name = p.state()["level"]
         levels.append(name)
         good, bad = solution(name)
-        assert p.place(bad["tool"], *bad["position"], False, 2000)["match"] is True
+        ack = p.place(bad["tool"], *bad["position"], False, 2000)
+        # Acknowledged once stored; the server's re-simulation comes after the commit.
+        assert ack["server_outcome"] == "pending"
+        assert store.outcome(p.sid, p.token, ack["seq"]) == {
+            "server_legal": True,
+            "server_success": False,
+            "match": True,
+        }
         ack = p.place(good["tool"], *good["position"], True, 4000 + i)
-        assert ack["server_success"] is True and ack["match"] is True
+        assert store.outcome(p.sid, p.token, ack["seq"]) == {
+            "server_legal": True,
+            "server_success": True,
+            "match": True,
+        }
         assert p.advance()["accepted"]
     assert "CupCart" in levels and len({n.split("_")[0] for n in levels}) == 3
     assert p.state()["stage"] == "debrief"
@@ -239,6 +250,6 @@ def test_the_migrations_build_exactly_the_models_schema(db_url):
         migrate(engine)  # a second run finds nothing to do
         with engine.connect() as conn:
             assert compare_metadata(MigrationContext.configure(conn), Base.metadata) == []
-            assert conn.execute(sa.text("select version_num from alembic_version")).scalar() == "0001"
+            assert conn.execute(sa.text("select version_num from alembic_version")).scalar() == "0002"
     finally:
         engine.dispose()

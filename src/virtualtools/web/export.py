@@ -45,7 +45,12 @@ SESSION_COLUMNS = [
 
 
 def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[str, Any]]:
-    """One row per legal placement on the given stages' levels, in the published format."""
+    """One row per legal placement on the given stages' levels, in the published format.
+
+    Placements still awaiting the server's re-simulation are re-simulated first, here, so
+    the export never lacks a server outcome (one this experiment's levels cannot give, of
+    data recorded under another config, is left empty)."""
+    store.resim.settle()
     q = (
         sa.select(Placement, Assignment, Participant, Session, Event)
         .join(Session, Session.id == Placement.session_id)

@@ -133,10 +133,22 @@ def _move_on(db: DB, s: Session, a: Assignment | None, now: float) -> None:
         nxt.started_at = now
 
 
-def apply(exp: Experiment, db: DB, s: Session, e: Event, payload: Any, sim: dict | None, now: float) -> dict[str, Any]:
+def unsettled(db: DB, s: Session) -> bool:
+    """Whether the session's current level has placements the server has not re-simulated yet."""
+    _, a = _current(db, s)
+    if a is None:
+        return False
+    q = sa.select(Placement.id).where(
+        Placement.session_id == s.id, Placement.position == a.position, Placement.server_legal.is_(None)
+    )
+    return db.scalar(q.limit(1)) is not None
+
+
+def apply(exp: Experiment, db: DB, s: Session, e: Event, payload: Any, now: float) -> dict[str, Any]:
     """Apply one (validated, not yet committed) event to the session; return what the
     acknowledgement reports. Raises :class:`Conflict` for an event the flow does not expect
-    here, which then is not stored."""
+    here, which then is not stored -- always before changing anything, because events are
+    group-committed and a refused one must leave the transaction as it was (commit.py)."""
     t = e.type
     if t in CONTEXT_TYPES:
         if t == "context":
@@ -169,7 +181,7 @@ def apply(exp: Experiment, db: DB, s: Session, e: Event, payload: Any, sim: dict
     if payload.level != a.level:
         raise Conflict(f"payload.level: the session is at level {a.level!r}, not {payload.level!r}")
     if t in ("placement", "illegal_click"):
-        return _placement(db, a, e, payload, sim)
+        return _placement(db, a, e, payload)
     if t == "advance":
         elapsed = now - s.stage_started_at
         ok, why = _advance_check(exp, a.stage, elapsed, _attempts(db, a), a.solved)
@@ -189,15 +201,16 @@ def _expect(stage: str, want: str, t: str) -> None:
         raise Conflict(f"a {t!r} event belongs to the {want!r} stage; the session is at {stage!r}")
 
 
-def _placement(db: DB, a: Assignment, e: Event, p: Any, sim: dict) -> dict[str, Any]:
+def _placement(db: DB, a: Assignment, e: Event, p: Any) -> dict[str, Any]:
     client_legal = e.type == "placement"
     if p.legal != client_legal:
         raise Conflict(
             f"payload.legal is {p.legal} but a {e.type!r} event is a{' legal' if client_legal else 'n illegal'} click"
         )
-    match = sim["legal"] == client_legal and (not client_legal or sim["success"] == p.success)
+    # The server's outcome (server_legal, server_success, match) is filled in by the
+    # re-simulation after the commit (resim.py); the level becomes solved then.
     row = Placement(
-        event_id=e.id,
+        event=e,
         session_id=a.session_id,
         position=a.position,
         level=a.level,
@@ -208,11 +221,6 @@ def _placement(db: DB, a: Assignment, e: Event, p: Any, sim: dict) -> dict[str, 
         client_ms=e.client_ms,
         client_legal=client_legal,
         client_success=p.success if client_legal else None,
-        server_legal=sim["legal"],
-        server_success=sim["success"],
-        match=match,
     )
     db.add(row)
-    if sim["success"]:
-        a.solved = True
-    return {"accepted": True, "server_legal": sim["legal"], "server_success": sim["success"], "match": match}
+    return {"accepted": True, "server_outcome": "pending"}

@@ -5,7 +5,7 @@ same transaction that appends each event; ``audit`` records deletions and other 
 from __future__ import annotations
 
 from sqlalchemy import Boolean, Float, ForeignKey, Integer, String, Text, UniqueConstraint
-from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 
 class Base(DeclarativeBase):
@@ -92,9 +92,13 @@ class Placement(Base):
     client_ms: Mapped[int | None] = mapped_column(Integer, nullable=True)
     client_legal: Mapped[bool] = mapped_column(Boolean)
     client_success: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
-    server_legal: Mapped[bool] = mapped_column(Boolean)
+    # The server's re-simulation with the same core; all three None while it is pending (it
+    # runs off the request path, after the event is committed and acknowledged).
+    server_legal: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
     server_success: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
-    match: Mapped[bool] = mapped_column(Boolean)
+    match: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
+    # So that a placement and its event are inserted in one flush, the event first.
+    event: Mapped[Event] = relationship()
 
 
 class Audit(Base):

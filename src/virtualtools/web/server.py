@@ -74,6 +74,9 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
 
     @asynccontextmanager
     async def lifespan(_app):
+        # Re-simulates placements off the request path, beginning with any a killed server
+        # left pending.
+        store.resim.start()
         yield
         store.close()
 
@@ -123,9 +126,11 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         return store.state(session_id, x_session_token)
 
     @app.post("/api/session/{session_id}/events")
-    def events(session_id: str, ev: EventIn, x_session_token: str | None = Header(default=None)) -> dict[str, Any]:
-        """Store one event; the acknowledgement comes after the commit."""
-        return store.append(session_id, x_session_token, ev.model_dump())
+    async def events(session_id: str, ev: EventIn, x_session_token: str | None = Header(default=None)):
+        """Store one event; the acknowledgement comes after the commit (a placement's server
+        outcome is re-simulated after it: ``server_outcome: pending``)."""
+        # A JSONResponse as is: the busiest route skips the response model's encoding.
+        return JSONResponse(await store.append_async(session_id, x_session_token, ev))
 
     @app.post("/api/session/{session_id}/complete")
     def complete(session_id: str, req: CompleteRequest, x_session_token: str | None = Header(default=None)):
@@ -159,6 +164,7 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         """Participants, their status and progress."""
         check(request)
         rows = export.session_rows(store)
+        backlog = store.resim.status()["pending"]
         tok = html.escape(request.query_params.get("token", ""))
         cells = "".join(
             f"<tr><td>{html.escape(r['pseudonym'])}</td><td>{html.escape(r['study_id'])}</td><td>{html.escape(r['status'])}</td>"
@@ -171,7 +177,8 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         links += f' · <a href="/replay?token={tok}">replay</a>'
         return (
             "<!doctype html><meta charset=utf-8><title>Admin</title><h1>Participants</h1>"
-            f"<p>{len(rows)} sessions · {links}</p><table border=1 cellpadding=4><tr><th>participant</th><th>study</th>"
+            f"<p>{len(rows)} sessions · {backlog} placements awaiting re-simulation · {links}</p>"
+            "<table border=1 cellpadding=4><tr><th>participant</th><th>study</th>"
             f"<th>status</th><th>stage</th><th>events</th><th>code</th></tr>{cells}</table>"
         )
 
@@ -179,6 +186,13 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
     def participants(request: Request) -> list[dict[str, Any]]:
         check(request)
         return export.session_rows(store)
+
+    @app.get("/admin/status")
+    def status(request: Request) -> dict[str, Any]:
+        """The re-simulation's backlog and the group commit's counts."""
+        check(request)
+        c = store.committer
+        return {"resimulation": store.resim.status(), "commits": {"transactions": c.batches, "events": c.jobs}}
 
     @app.get("/admin/placements.json")
     def placements(request: Request) -> list[dict[str, Any]]:

@@ -22,12 +22,13 @@ import sqlalchemy as sa
 from sqlalchemy.orm import Session as DB
 from sqlalchemy.orm import sessionmaker
 
-from .. import check_placement, simulate
 from . import flow
+from .commit import GroupCommitter
 from .db import open_engine
 from .errors import Conflict, Forbidden, NotFound
 from .experiment import Experiment
 from .models import Audit, Event, Participant, Placement, Session, Setting
+from .resim import Resimulator
 from .schemas import PAYLOADS, EventIn, StartRequest, parse
 
 
@@ -65,6 +66,8 @@ class Store:
         self._lock = threading.Lock() if self.engine.dialect.name == "sqlite" else contextlib.nullcontext()
         self.secret = secret or self._secret()
         self._rng = random.Random(seed)
+        self.committer = GroupCommitter(self.tx, after_commit=self._after_commit)
+        self.resim = Resimulator(self)
 
     def _secret(self) -> str:
         # Kept in the database: a restarted server still accepts the sessions it started.
@@ -76,6 +79,9 @@ class Store:
             return row.value
 
     def close(self) -> None:
+        """Stop the writer (after what is queued) and the re-simulation worker; close the database."""
+        self.committer.close()
+        self.resim.stop()
         self.engine.dispose()
 
     @contextlib.contextmanager
@@ -146,60 +152,72 @@ class Store:
 
     def state(self, session_id: str, token: str | None) -> dict[str, Any]:
         """Where the session is: stage, level, seconds on it, attempts, next seq, status."""
+        # Whether the level is solved depends on the server's outcomes of its placements.
+        with self.tx() as db:
+            self.session(db, session_id, token)
+        self.resim.settle(session_id)
         with self.tx() as db:
             return flow.state(self.experiment, db, self.session(db, session_id, token), self.clock())
 
     # -- events -------------------------------------------------------------------------------
 
     def append(self, session_id: str, token: str | None, data: Any) -> dict[str, Any]:
-        """Validate, apply and store one event; return its acknowledgement (after the commit)."""
-        ev = parse(EventIn, data)
+        """Validate, apply and store one event; return its acknowledgement (after the commit).
+
+        A placement's server outcome is not in it: it is re-simulated after the commit
+        (:mod:`.resim`); moving on from a level settles the level's placements first."""
+        job = self._job(session_id, token, data)
+        for _ in range(3):
+            if job.settle_first:
+                self.resim.settle(session_id)
+            ack = self.committer.run(job)
+            if ack is not _UNSETTLED:
+                return ack
+        raise Conflict("placements of this level are still being re-simulated; send the event again")
+
+    async def append_async(self, session_id: str, token: str | None, data: Any) -> dict[str, Any]:
+        """:meth:`append` for an event loop: waits for the group commit without a thread."""
+        import asyncio
+
+        job = self._job(session_id, token, data)
+        for _ in range(3):
+            if job.settle_first:
+                await asyncio.to_thread(self.resim.settle, session_id)
+            ack = await asyncio.wrap_future(self.committer.submit(job))
+            if ack is not _UNSETTLED:
+                return ack
+        raise Conflict("placements of this level are still being re-simulated; send the event again")
+
+    def _job(self, session_id: str, token: str | None, data: Any) -> _EventJob:
+        # The server passes the EventIn it has already validated.
+        ev = data if isinstance(data, EventIn) else parse(EventIn, data)
         payload = parse(PAYLOADS[ev.type], ev.payload, "payload.") if ev.type in PAYLOADS else None
         if payload is not None and hasattr(payload, "level") and payload.level not in self.experiment.levels:
             raise NotFound(f"payload.level: unknown level {payload.level!r} in experiment {self.experiment.name!r}")
-        sim = None
         if ev.type in ("placement", "illegal_click"):
-            sim = self._simulate(payload)
-        dig = digest(ev.type, ev.client_ms, ev.payload)
-        for attempt in range(2):
-            try:
-                with self.tx() as db:
-                    s = self.session(db, session_id, token, lock=True)
-                    old = db.scalar(sa.select(Event).where(Event.session_id == s.id, Event.seq == ev.seq))
-                    if old is not None:
-                        if old.digest == dig:
-                            return json.loads(old.ack)
-                        raise Conflict(f"seq {ev.seq} is already used by a different event (type {old.type!r})")
-                    if ev.seq != s.next_seq:
-                        raise Conflict(f"seq {ev.seq} is out of order; expected {s.next_seq}", expected=s.next_seq)
-                    now = self.clock()
-                    e = Event(session_id=s.id, seq=ev.seq, type=ev.type, client_ms=ev.client_ms, server_time=now)
-                    e.payload = json.dumps(ev.payload, sort_keys=True)
-                    e.digest = dig
-                    e.ack = "{}"
-                    db.add(e)
-                    db.flush()
-                    result = flow.apply(self.experiment, db, s, e, payload, sim, now)
-                    s.next_seq = ev.seq + 1
-                    ack = {"seq": ev.seq, "stored": True, "event_id": e.id, "server_time": now, **result}
-                    e.ack = json.dumps(ack, sort_keys=True)
-                # Committed: only now is it acknowledged.
-                return ack
-            except sa.exc.IntegrityError:
-                # The same seq committed by a concurrent request: answer as to a replay.
-                if attempt == 1:
-                    raise
-        raise AssertionError("unreachable")
+            tools = self.experiment.levels[payload.level].level.tools
+            if payload.tool not in tools:
+                raise NotFound(
+                    f"payload.tool: level {payload.level!r} has no tool {payload.tool!r}; it has {sorted(tools)}"
+                )
+        return _EventJob(self, session_id, token, ev, payload)
 
-    def _simulate(self, p: Any) -> dict[str, Any]:
-        entry = self.experiment.levels[p.level]
-        if p.tool not in entry.level.tools:
-            raise NotFound(
-                f"payload.tool: level {p.level!r} has no tool {p.tool!r}; it has {sorted(entry.level.tools)}"
-            )
-        legal = check_placement(entry.level, p.tool, (p.x, p.y)).legal
-        success = simulate(entry.level, p.tool, (p.x, p.y), final_state=False).success if legal else None
-        return {"legal": legal, "success": success}
+    def outcome(self, session_id: str, token: str | None, seq: int) -> dict[str, Any]:
+        """The server's outcome of the placement (or illegal click) stored at ``seq``,
+        re-simulated now if it is still pending."""
+        with self.tx() as db:
+            self.session(db, session_id, token)
+        self.resim.settle(session_id)
+        with self.tx() as db:
+            q = sa.select(Placement).join(Event, Event.id == Placement.event_id)
+            p = db.scalar(q.where(Event.session_id == session_id, Event.seq == seq))
+            if p is None:
+                raise NotFound(f"session {session_id!r} has no placement at seq {seq}")
+            return {"server_legal": p.server_legal, "server_success": p.server_success, "match": p.match}
+
+    def _after_commit(self, acks: list[Any]) -> None:
+        if any(isinstance(a, dict) and a.get("server_outcome") == "pending" for a in acks):
+            self.resim.notify()
 
     def complete(self, session_id: str, token: str | None, next_seq: int) -> dict[str, Any]:
         """The completion code, once the session has ended and every event the page sent is stored."""
@@ -236,3 +254,42 @@ class Store:
             db.execute(sa.delete(Participant).where(Participant.id == p.id))
             db.add(Audit(time=self.clock(), action="delete_participant", detail=json.dumps(detail, sort_keys=True)))
             return detail
+
+
+_UNSETTLED = object()  # an advance met placements not yet re-simulated: settle them, then again
+
+
+class _EventJob:
+    """One event's work inside the group commit's transaction (``job(db)`` -> its ack)."""
+
+    def __init__(self, store: Store, session_id: str, token: str | None, ev: EventIn, payload: Any):
+        self.store, self.session_id, self.token, self.ev, self.payload = store, session_id, token, ev, payload
+        self.digest = digest(ev.type, ev.client_ms, ev.payload)
+        # Moving on needs the server's outcomes of the level's placements (was it solved?).
+        self.settle_first = ev.type == "advance"
+
+    def __call__(self, db: DB) -> dict[str, Any] | object:
+        store, ev = self.store, self.ev
+        s = store.session(db, self.session_id, self.token, lock=True)
+        if ev.seq < s.next_seq:
+            # Every seq below next_seq is stored: a replay, or a different event at a used seq.
+            old = db.scalar(sa.select(Event).where(Event.session_id == s.id, Event.seq == ev.seq))
+            if old is not None and old.digest == self.digest:
+                return {**json.loads(old.ack), "event_id": old.id}
+            raise Conflict(f"seq {ev.seq} is already used by a different event (type {old and old.type!r})")
+        if ev.seq != s.next_seq:
+            raise Conflict(f"seq {ev.seq} is out of order; expected {s.next_seq}", expected=s.next_seq)
+        if self.settle_first and flow.unsettled(db, s):
+            return _UNSETTLED
+        now = store.clock()
+        e = Event(session_id=s.id, seq=ev.seq, type=ev.type, client_ms=ev.client_ms, server_time=now)
+        e.payload = json.dumps(ev.payload, sort_keys=True)
+        e.digest = self.digest
+        result = flow.apply(store.experiment, db, s, e, self.payload, now)
+        s.next_seq = ev.seq + 1
+        ack = {"seq": ev.seq, "stored": True, "server_time": now, **result}
+        # Stored without its own id (not known before the insert); a replay gets it added back.
+        e.ack = json.dumps(ack, sort_keys=True)
+        db.add(e)
+        db.flush()
+        return {**ack, "event_id": e.id}
