@@ -8,7 +8,9 @@ JS_SRC  := $(wildcard src/virtualtools/world/js/*.js src/virtualtools/world/js/*
 
 .PHONY: setup demo test test-quick bench lint clean
 
-setup: $(VENV)/.installed $(BUNDLE) .stamp-chromium .stamp-postgresql
+JSPSYCH := src/virtualtools/web/static/jspsych/vendor
+
+setup: $(VENV)/.installed $(BUNDLE) $(JSPSYCH)/jspsych.js .stamp-chromium .stamp-postgresql
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(VPY) || $(PY) -m venv $(VENV)
@@ -25,6 +27,13 @@ node_modules/.package-lock.json: package.json package-lock.json $(VENV)/.install
 
 $(BUNDLE) $(STOCK) &: node_modules/.package-lock.json $(JS_SRC)
 	$(NODE) node src/virtualtools/world/js/build.mjs
+
+# jsPsych for the plugin's example timeline, from the npm packages pinned in package.json.
+$(JSPSYCH)/jspsych.js: node_modules/.package-lock.json
+	mkdir -p $(JSPSYCH)
+	cp node_modules/jspsych/css/jspsych.css $(JSPSYCH)/jspsych.css
+	cp node_modules/@jspsych/plugin-html-button-response/dist/index.browser.js $(JSPSYCH)/plugin-html-button-response.js
+	cp node_modules/jspsych/dist/index.browser.js $@
 
 # Debian's chromium for the browser tests (never a downloaded browser build).
 .stamp-chromium:

@@ -112,6 +112,8 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
 
     if STATIC.is_dir():
         app.mount("/static", StaticFiles(directory=STATIC), name="static")
+        # The jsPsych plugin, its example timeline and (after make setup) jsPsych itself.
+        app.mount("/jspsych", StaticFiles(directory=STATIC / "jspsych", html=True), name="jspsych")
 
     # -- the participant's API ----------------------------------------------------------------
 
@@ -143,6 +145,29 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         if name not in experiment.levels:
             raise NotFound(f"unknown level {name!r}; this experiment has {sorted(experiment.levels)}")
         return json.loads(experiment.levels[name].level.to_json())
+
+    @app.get("/api/design")
+    def design() -> dict[str, Any]:
+        """The experiment's levels and design, for front ends that run the procedure
+        themselves (the jsPsych example timeline)."""
+        cfg = experiment.config
+        pairs = {n: e.pair for n, e in experiment.levels.items() if e.pair and e.pair in experiment.levels}
+        return {
+            "name": experiment.name,
+            "design": cfg["design"],
+            "playground": {
+                "level": Path(cfg["playground"]["level"]).stem,
+                **{k: cfg["playground"][k] for k in ("min_seconds", "min_placements")},
+            },
+            "practice": {
+                "levels": [Path(p).stem for p in cfg["practice"]["levels"]],
+                "time_limit_s": cfg["practice"]["time_limit_s"],
+            },
+            "main": list(experiment.main),
+            "pairs": pairs,
+            "time_limit_s": cfg["time_limit_s"],
+            "texts": cfg["texts"],
+        }
 
     @app.get("/replay", include_in_schema=False)
     def replay():
