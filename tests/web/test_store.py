@@ -68,6 +68,8 @@ def test_a_participant_goes_through_the_procedure_and_the_export_has_every_place
     assert [(r["Trial"], r["AttemptNum"], r["SuccessPlace"]) for r in rows] == [
         x for n in levels for x in ((n, 0, False), (n, 1, True))
     ]
+    # Numbered as the published data: practice levels 0 and 1, the main levels from 2.
+    assert [r["TrialOrder"] for r in rows] == [2, 2, 3, 3, 4, 4]
     for r in rows:
         assert r["ID"] == "Subj_1" and r["SuccessTrial"] is True and r["outcomes_match"] is True
         assert r["engine_version"] == engine_version()
@@ -84,6 +86,23 @@ def test_a_participant_goes_through_the_procedure_and_the_export_has_every_place
 def test_the_export_starts_with_the_published_columns(tool_games):
     with open(tool_games / PUBLISHED_CSV) as f:
         assert next(csv.reader(f)) == export.PUBLISHED
+
+
+def test_trial_order_counts_as_the_published_data_does(tool_games, store):
+    # In the published data every participant's first main level has TrialOrder 2 (after the
+    # two practice levels; the playground is not counted): so does the export's.
+    first: dict[str, int] = {}
+    with open(tool_games / PUBLISHED_CSV) as f:
+        for r in csv.DictReader(f):
+            first[r["ID"]] = min(first.get(r["ID"], 99), int(r["TrialOrder"]))
+    assert set(first.values()) == {2}
+    p = Participant(StoreTransport(store), "TO")
+    p.through_practice(0.35)
+    good, _ = solution(p.state()["level"])
+    p.place(good["tool"], *good["position"], True)
+    (row,) = export.placement_rows(store)
+    assert row["TrialOrder"] == 2
+    assert [r["TrialOrder"] for r in export.placement_rows(store, stages=("practice",))] == [0, 1]
 
 
 def test_replays_gaps_and_used_sequence_numbers(store):

@@ -65,6 +65,7 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
     )
     rows = []
     with store.tx() as db:
+        order = trial_orders(db)
         for p, a, part, s, e in db.execute(q):
             rows.append(
                 {
@@ -76,7 +77,7 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
                     "PosY": p.y,
                     "Time": p.client_ms,
                     "SuccessTrial": a.solved,
-                    "TrialOrder": a.position,
+                    "TrialOrder": order[(a.session_id, a.position)],
                     "SuccessPlace": bool(p.server_success),
                     "session_id": s.id,
                     "study_id": part.study_id,
@@ -92,6 +93,22 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
                 }
             )
     return rows
+
+
+def trial_orders(db) -> dict[tuple[str, int], int]:
+    """(session, position) -> TrialOrder as the published data numbers it: the level's index
+    among the practice and main levels the participant played, from 0 (the playground is not
+    counted: in FullGameSuccessData.csv the main levels start at 2, after two practice levels)."""
+    q = sa.select(Assignment.session_id, Assignment.position, Assignment.stage).order_by(
+        Assignment.session_id, Assignment.position
+    )
+    out: dict[tuple[str, int], int] = {}
+    counted: dict[str, int] = {}
+    for sid, pos, stage in db.execute(q):
+        n = counted.get(sid, 0)
+        out[(sid, pos)] = n if stage != "playground" else -1
+        counted[sid] = n + (stage != "playground")
+    return out
 
 
 def event_rows(store) -> list[dict[str, Any]]:
