@@ -1,7 +1,11 @@
 """Latency of recording a placement on the experiment server (issue 11): 100 concurrent
 clients that follow the page's protocol (sequence numbers, one event in flight each, retries),
-each placing tools on its level; a placement's latency includes the server's re-simulation with
-the same core and the commit. A real `vtools serve` on 127.0.0.1, SQLite (or --db URL).
+each placing tools on its level. A placement's latency is the time to its acknowledgement,
+which the server sends once the event is committed (group commit); the re-simulation with the
+same core runs after it, in the server's worker, and the benchmark also reports how long the
+backlog took to drain. A real `vtools serve` on 127.0.0.1, SQLite (or --db URL). The clients
+are asyncio connections, light enough to leave the 2 cores to the server (participants'
+browsers run on their own machines).
 
     .venv/bin/python benchmarks/web.py [--clients 100] [--placements 5] [--think 0] [--db URL]
                                        [--event placement|heartbeat]
@@ -18,6 +22,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import os
 import random
 import statistics
 import sys
@@ -119,6 +124,15 @@ async def run_clients(url: str, args, positions, lat, errors) -> None:
     )
 
 
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds of a process so far (Linux /proc; 0 elsewhere)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def backlog(url: str) -> dict:
     r = httpx.get(url + "/admin/status", headers={"Authorization": f"Bearer {ADMIN}"}, timeout=60)
     return r.json()
@@ -144,9 +158,11 @@ def main() -> None:
         lat: list[float] = []
         errors: list[str] = []
         try:
+            cpu0 = cpu_seconds(srv.proc.pid)
             t0 = time.perf_counter()
             asyncio.run(run_clients(srv.url, args, positions, lat, errors))
             wall = time.perf_counter() - t0
+            cpu = cpu_seconds(srv.proc.pid) - cpu0
             # The re-simulations the acknowledgements did not wait for: how many were left
             # when the last client finished, and how long until none are.
             left = backlog(srv.url)["resimulation"]["pending"]
@@ -168,6 +184,9 @@ def main() -> None:
         "p95_ms": round(q[94] * 1000, 1),
         "max_ms": round(lat[-1] * 1000, 1),
         "wall_s": round(wall, 1),
+        # The server process's CPU (not its node workers') per request while the clients ran:
+        # with 100 clients back to back, latency ~ 100 x this on a core of its own.
+        "server_cpu_ms_per_request": round(cpu / (args.clients * (args.placements + 3)) * 1000, 2),
         "resimulations_pending_at_end": left,
         "all_resimulated_after_s": round(drained, 1),
         "group_commits": status["commits"],
