@@ -113,3 +113,26 @@ def test_the_export_settles_every_pending_placement(store):
     (row,) = export.placement_rows(store, stages=("practice",))
     assert row["server_success"] is True and row["outcomes_match"] is True and row["SuccessTrial"] is True
     assert store.resim.status()["pending"] == 0
+
+
+def test_data_of_levels_the_experiment_lacks_is_exported_without_a_server_outcome(db_url, quick_experiment, tmp_path):
+    import json
+
+    from virtualtools.web.experiment import SUITE, load_experiment
+
+    first = Store(db_url, quick_experiment, seed=3, clock=FakeClock())
+    p = Participant(StoreTransport(first), "X1")
+    p.through_practice(0.35)
+    level = p.state()["level"]
+    p.place("obj1", 5.0, 5.0, True)  # left pending: nothing re-simulates it before the close
+    first.close()
+    cfg = tmp_path / "other.json"
+    cfg.write_text(json.dumps({"levels": [str(SUITE / "TallColumn.json")]}))
+    other = Store(db_url, load_experiment(cfg))
+    try:
+        (row,) = export.placement_rows(other)
+        assert row["Trial"] == level and row["server_success"] is None and row["outcomes_match"] is None
+        assert row["SuccessPlace"] is True  # the page's claim, for want of the server's
+        assert other.resim.status()["levels_skipped"] == [level]
+    finally:
+        other.close()

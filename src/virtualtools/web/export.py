@@ -78,7 +78,8 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
                     "Time": p.client_ms,
                     "SuccessTrial": a.solved,
                     "TrialOrder": order[(a.session_id, a.position)],
-                    "SuccessPlace": bool(p.server_success),
+                    # The server's outcome; the page's where the server could not re-simulate it.
+                    "SuccessPlace": bool(p.server_success if p.server_legal is not None else p.client_success),
                     "session_id": s.id,
                     "study_id": part.study_id,
                     "stage": a.stage,

@@ -54,6 +54,7 @@ class Resimulator:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._skipped: set[str] = set()  # levels this experiment lacks (data of another config)
+        self._failed: set[int] = set()  # placements the core failed on, alone (left pending)
         self.done = 0  # placements this process has re-simulated
         self.errors = 0
         self._reniced: int | None = None  # the node worker last given the lower priority
@@ -139,6 +140,8 @@ class Resimulator:
         q = sa.select(*cols).where(pending_filter(session_id)).order_by(Placement.id).limit(self.batch)
         if self._skipped:
             q = q.where(Placement.level.notin_(sorted(self._skipped)))
+        if self._failed:
+            q = q.where(Placement.id.notin_(sorted(self._failed)))
         with self.store.tx() as db:
             rows = db.execute(q).all()
         if not rows:
@@ -176,18 +179,32 @@ class Resimulator:
                 log.warning("placements on level %r, which this experiment lacks, stay pending", name)
                 self._skipped.add(name)
                 continue
-            level = entry.level
-            known = [r for r in group if r.tool in level.tools]
-            for r in group:
-                if r.tool not in level.tools:
-                    out[r.id] = (False, None)  # a tool the level does not have: never legal
-            legal = check_many(level, [(r.tool, (r.x, r.y)) for r in known]) if known else []
-            placed = [r for r, ok in zip(known, legal) if ok.legal]
-            sims = simulate_many(level, [(r.tool, (r.x, r.y)) for r in placed], final_state=False) if placed else []
-            for r, ok in zip(known, legal):
-                out[r.id] = (ok.legal, None)
-            for r, o in zip(placed, sims):
-                out[r.id] = (True, o.success)
+            try:
+                out.update(self._outcomes(entry.level, group))
+            except Exception:  # noqa: BLE001 - find the placement the core fails on
+                for r in group:
+                    try:
+                        out.update(self._outcomes(entry.level, [r]))
+                    except Exception:  # noqa: BLE001 - logged; it stays pending, not retried here
+                        log.exception("the core failed to re-simulate placement %d; it stays pending", r.id)
+                        self._failed.add(r.id)
+                        self.errors += 1
+        return out
+
+    @staticmethod
+    def _outcomes(level, rows) -> dict[int, tuple[bool, bool | None]]:
+        out: dict[int, tuple[bool, bool | None]] = {}
+        known = [r for r in rows if r.tool in level.tools]
+        for r in rows:
+            if r.tool not in level.tools:
+                out[r.id] = (False, None)  # a tool the level does not have: never legal
+        legal = check_many(level, [(r.tool, (r.x, r.y)) for r in known]) if known else []
+        placed = [r for r, ok in zip(known, legal) if ok.legal]
+        sims = simulate_many(level, [(r.tool, (r.x, r.y)) for r in placed], final_state=False) if placed else []
+        for r, ok in zip(known, legal):
+            out[r.id] = (ok.legal, None)
+        for r, o in zip(placed, sims):
+            out[r.id] = (True, o.success)
         return out
 
     def settle(self, session_id: str | None = None) -> int:
@@ -212,4 +229,5 @@ class Resimulator:
             "resimulated_by_this_process": self.done,
             "errors": self.errors,
             "levels_skipped": sorted(self._skipped),
+            "failed": len(self._failed),
         }
