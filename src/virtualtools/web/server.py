@@ -118,9 +118,9 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
     # -- the participant's API ----------------------------------------------------------------
 
     @app.post("/api/session")
-    def start(req: StartRequest) -> dict[str, Any]:
+    async def start(req: StartRequest):
         """Start the session of (STUDY_ID, PROLIFIC_PID), or resume it."""
-        return store.start(req.model_dump())
+        return JSONResponse(await store.start_async(req))
 
     @app.get("/api/session/{session_id}/state")
     def state(session_id: str, x_session_token: str | None = Header(default=None)) -> dict[str, Any]:

@@ -92,25 +92,34 @@ class Store:
     # -- sessions -----------------------------------------------------------------------------
 
     def start(self, data: dict[str, Any]) -> dict[str, Any]:
-        """Start or resume the session of (STUDY_ID, PROLIFIC_PID); returns its id, token and state."""
-        req = parse(StartRequest, data)
-        for attempt in range(3):
-            try:
-                with self.tx() as db:
-                    s = self._find(db, req.STUDY_ID, req.PROLIFIC_PID)
-                    resumed = s is not None
-                    if s is None:
-                        s = self._create(db, req)
-                    elif self.experiment.config["resume"] == "refuse" and s.status == "active":
-                        raise Conflict("this study does not allow resuming a session; please return it on Prolific")
-                    out = {"session_id": s.id, "token": session_token(self.secret, s.id), "resumed": resumed}
-                    out["state"] = flow.state(self.experiment, db, s, self.clock())
-                    return out
-            except sa.exc.IntegrityError:
-                # Two first requests of the same participant at once: the other one created it.
-                if attempt == 2:
-                    raise
-        raise AssertionError("unreachable")
+        """Start or resume the session of (STUDY_ID, PROLIFIC_PID); returns its id, token and
+        state (group-committed like events; the state's ``solved`` may precede re-simulations
+        still pending, which :meth:`state` settles)."""
+        return self.committer.run(self._start_job(parse(StartRequest, data)))
+
+    async def start_async(self, data: Any) -> dict[str, Any]:
+        """:meth:`start` for an event loop."""
+        import asyncio
+
+        req = data if isinstance(data, StartRequest) else parse(StartRequest, data)
+        return await asyncio.wrap_future(self.committer.submit(self._start_job(req)))
+
+    def _start_job(self, req: StartRequest) -> Callable[[DB], dict[str, Any]]:
+        def job(db: DB) -> dict[str, Any]:
+            # Two first requests of the same participant in one batch: the second finds the
+            # first's session (autoflush); from two servers at once, the group committer
+            # retries the loser on the IntegrityError, and it resumes.
+            s = self._find(db, req.STUDY_ID, req.PROLIFIC_PID)
+            resumed = s is not None
+            if s is None:
+                s = self._create(db, req)
+            elif self.experiment.config["resume"] == "refuse" and s.status == "active":
+                raise Conflict("this study does not allow resuming a session; please return it on Prolific")
+            out = {"session_id": s.id, "token": session_token(self.secret, s.id), "resumed": resumed}
+            out["state"] = flow.state(self.experiment, db, s, self.clock())
+            return out
+
+        return job
 
     def _find(self, db: DB, study: str, pid: str) -> Session | None:
         q = sa.select(Session).join(Participant).where(Participant.study_id == study, Participant.prolific_pid == pid)
