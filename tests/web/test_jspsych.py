@@ -84,12 +84,15 @@ def test_the_example_timeline_runs_the_papers_procedure_in_chromium(tmp_path):
             place("obj1", 300, 400)
             page.click("#vt-reset")  # a placed tool runs until Reset, as in the original game
             place("obj2", 100, 450)
-            page.screenshot(path=str(tmp_path / "playground.png"))
+            shots = Path(os.environ.get("VTOOLS_SCREENSHOTS") or tmp_path)
             next_level()
             for _ in range(2 + 3):  # two practice levels, three main levels
                 page.wait_for_function("!!jsPsychVirtualTools.current")
                 name = page.evaluate("vtExample.jsPsych.getCurrentTrial().level_name")
                 place(*solution(name))
+                if name not in PRACTICE and not (shots / "jspsych-level.png").exists():
+                    page.wait_for_timeout(1500)  # the physics at speed 20 reaches the goal
+                    page.screenshot(path=str(shots / "jspsych-level.png"))
                 next_level()
             page.click("button:has-text('Finish')")
             page.wait_for_function("vtExample.done === true")
