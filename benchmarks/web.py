@@ -50,24 +50,34 @@ class Conn:
         self.r = self.w = None
 
     async def request(self, method: str, path: str, body=None, headers=None) -> tuple[int, dict]:
-        if self.w is None:
-            self.r, self.w = await asyncio.open_connection(self.host, self.port)
         data = json.dumps(body).encode() if body is not None else b""
         head = f"{method} {path} HTTP/1.1\r\nHost: {self.host}\r\nContent-Type: application/json\r\n"
         head += "".join(f"{k}: {v}\r\n" for k, v in (headers or {}).items())
-        self.w.write((head + f"Content-Length: {len(data)}\r\n\r\n").encode() + data)
-        try:
-            status_line = await self.r.readline()
-            length = 0
-            while (line := await self.r.readline()) not in (b"\r\n", b""):
-                k, _, v = line.decode().partition(":")
-                if k.lower() == "content-length":
-                    length = int(v)
-            payload = await self.r.readexactly(length)
-        except (OSError, asyncio.IncompleteReadError):
-            self.close()
-            raise
-        return int(status_line.split()[1]), json.loads(payload or b"null")
+        raw = (head + f"Content-Length: {len(data)}\r\n\r\n").encode() + data
+        for attempt in range(2):
+            if self.w is None:
+                self.r, self.w = await asyncio.open_connection(self.host, self.port)
+            self.w.write(raw)
+            try:
+                status_line = await self.r.readline()
+                if not status_line:
+                    # The server closed the idle keep-alive connection: open another, as a
+                    # browser does, and send again.
+                    self.close()
+                    if attempt == 0:
+                        continue
+                    raise ConnectionResetError("the server closed the connection")
+                length = 0
+                while (line := await self.r.readline()) not in (b"\r\n", b""):
+                    k, _, v = line.decode().partition(":")
+                    if k.lower() == "content-length":
+                        length = int(v)
+                payload = await self.r.readexactly(length)
+            except (OSError, asyncio.IncompleteReadError):
+                self.close()
+                raise
+            return int(status_line.split()[1]), json.loads(payload or b"null")
+        raise AssertionError("unreachable")
 
     def close(self) -> None:
         if self.w is not None:
