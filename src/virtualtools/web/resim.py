@@ -147,23 +147,36 @@ class Resimulator:
         if not rows:
             return 0
         outcomes = self._compute(rows)
-        with self.store.tx() as db:
-            for r in rows:
-                if r.id not in outcomes:
-                    continue
-                legal, success = outcomes[r.id]
-                match = legal == r.client_legal and (not r.client_legal or success == r.client_success)
-                res = db.execute(
-                    sa.update(Placement)
-                    .where(Placement.id == r.id, Placement.server_legal.is_(None))
-                    .values(server_legal=legal, server_success=success, match=match)
+        done, solved = [], []
+        for r in rows:
+            if r.id not in outcomes:
+                continue
+            legal, success = outcomes[r.id]
+            match = legal == r.client_legal and (not r.client_legal or success == r.client_success)
+            done.append({"pid": r.id, "legal": legal, "success": success, "m": match})
+            if success:
+                solved.append({"sid": r.session_id, "pos": r.position})
+        if done:
+            # One statement for the batch (executemany): a row another thread settled meanwhile
+            # is left as it is (the same result: the core is deterministic).
+            p, a = Placement.__table__, Assignment.__table__
+            with self.store.tx() as db:
+                db.execute(
+                    p.update()
+                    .where(p.c.id == sa.bindparam("pid"), p.c.server_legal.is_(None))
+                    .values(
+                        server_legal=sa.bindparam("legal"),
+                        server_success=sa.bindparam("success"),
+                        match=sa.bindparam("m"),
+                    ),
+                    done,
                 )
-                # Another thread may have settled it meanwhile (same result: the core is deterministic).
-                if res.rowcount and success:
+                if solved:
                     db.execute(
-                        sa.update(Assignment)
-                        .where(Assignment.session_id == r.session_id, Assignment.position == r.position)
-                        .values(solved=True)
+                        a.update()
+                        .where(a.c.session_id == sa.bindparam("sid"), a.c.position == sa.bindparam("pos"))
+                        .values(solved=True),
+                        solved,
                     )
         self.done += len(outcomes)
         return len(rows)
