@@ -34,7 +34,9 @@ def serve(
             f"vtools serve needs the 'web' extra: pip install 'virtualtools[web]' ({e})"
         ) from e
     token = admin_token or secrets.token_urlsafe(18)
-    app = create_app(load_experiment(experiment), db, admin_token=token)
+    from .resim import NICE
+
+    app = create_app(load_experiment(experiment), db, admin_token=token, resim_nice=NICE)
     if not admin_token:
         typer.echo(f"admin: http://{host}:{port}/admin?token={token}")
     uvicorn.run(app, host=host, port=port, log_level=os.environ.get("VTOOLS_LOG_LEVEL", "warning"))

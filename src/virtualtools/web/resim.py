@@ -30,8 +30,10 @@ log = logging.getLogger(__name__)
 # Placements per engine request: small enough that a request that settles its own placements
 # inline waits for at most one batch of the worker's (a simulation takes ~5 ms).
 BATCH = 16
-# How much lower the worker's CPU priority is than the server's (nice), and so its node
-# process's: under load the acknowledgements come first and the backlog waits.
+# How much lower `vtools serve` makes the CPU priority (nice) of the process's node worker,
+# which the re-simulations run in: under load the acknowledgements come first and the backlog
+# waits. (Not by default: in a process that simulates for other reasons, tests for one, it
+# would slow those too, and a nice value cannot be raised back.)
 NICE = 10
 # While events are being committed back to back, the worker waits (up to MAX_DEFER seconds
 # between batches) so that it does not take the CPU the acknowledgements need.
@@ -58,11 +60,14 @@ class Resimulator:
         self.done = 0  # placements this process has re-simulated
         self.errors = 0
         self._reniced: int | None = None  # the node worker last given the lower priority
+        self.nice = 0
 
     # -- the worker ---------------------------------------------------------------------------
 
-    def start(self) -> None:
-        """Start the worker; it first takes whatever an earlier server left pending."""
+    def start(self, nice: int = 0) -> None:
+        """Start the worker; it first takes whatever an earlier server left pending. ``nice``:
+        lower the node worker's CPU priority by this much (see NICE)."""
+        self.nice = nice
         if self._thread is None or not self._thread.is_alive():
             self._stop.clear()
             self._thread = threading.Thread(target=self._run, name="vtools-resim", daemon=True)
@@ -87,11 +92,13 @@ class Resimulator:
     def _lower_priority(self) -> None:
         # The node process only: a lower-priority Python thread would hold the GIL while
         # descheduled and stall the requests (priority inversion).
+        if not self.nice:
+            return
         try:
             base = os.getpriority(os.PRIO_PROCESS, os.getpid())
             pid = bridge.engine().pid
             if pid is not None and pid != self._reniced:
-                os.setpriority(os.PRIO_PROCESS, pid, min(19, base + NICE))
+                os.setpriority(os.PRIO_PROCESS, pid, min(19, base + self.nice))
                 self._reniced = pid
         except (OSError, AttributeError):
             pass

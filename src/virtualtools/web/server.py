@@ -68,15 +68,18 @@ class _TooLarge(Exception):
     pass
 
 
-def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: int | None = None) -> FastAPI:
-    """The server's app on a store at ``db_url`` (migrated on start)."""
+def create_app(
+    experiment: Experiment, db_url: str, *, admin_token: str, seed: int | None = None, resim_nice: int = 0
+) -> FastAPI:
+    """The server's app on a store at ``db_url`` (migrated on start). ``resim_nice``: lower
+    the CPU priority of the re-simulations' node worker by this much (``vtools serve``: 10)."""
     store = Store(db_url, experiment, seed=seed)
 
     @asynccontextmanager
     async def lifespan(_app):
         # Re-simulates placements off the request path, beginning with any a killed server
         # left pending.
-        store.resim.start()
+        store.resim.start(nice=resim_nice)
         yield
         store.close()
 
