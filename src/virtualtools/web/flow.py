@@ -19,6 +19,18 @@ from .schemas import CONTEXT_TYPES
 
 LEVEL_STAGES = ("playground", "practice", "main")
 
+# Built once: building a statement costs more than running it (each event runs these).
+_ASSIGNMENT_AT = sa.select(Assignment).where(
+    Assignment.session_id == sa.bindparam("sid"), Assignment.position == sa.bindparam("pos")
+)
+_ATTEMPTS = (
+    sa.select(sa.func.count())
+    .select_from(Placement)
+    .where(
+        Placement.session_id == sa.bindparam("sid"), Placement.position == sa.bindparam("pos"), Placement.client_legal
+    )
+)
+
 
 def create_assignments(exp: Experiment, db: DB, s: Session, plan: list[dict[str, Any]]) -> None:
     """One assignment per level in the plan, numbered in the order they are played."""
@@ -53,15 +65,12 @@ def _current(db: DB, s: Session) -> tuple[dict[str, Any], Assignment | None]:
     st = plan[min(s.stage_index, len(plan) - 1)]
     a = None
     if st["stage"] in LEVEL_STAGES:
-        q = sa.select(Assignment).where(Assignment.session_id == s.id, Assignment.position == st["position"])
-        a = db.scalar(q)
+        a = db.scalar(_ASSIGNMENT_AT, {"sid": s.id, "pos": st["position"]})
     return st, a
 
 
 def _attempts(db: DB, a: Assignment) -> int:
-    q = sa.select(sa.func.count()).select_from(Placement)
-    q = q.where(Placement.session_id == a.session_id, Placement.position == a.position, Placement.client_legal)
-    return int(db.scalar(q))
+    return int(db.scalar(_ATTEMPTS, {"sid": a.session_id, "pos": a.position}))
 
 
 @lru_cache(maxsize=256)
