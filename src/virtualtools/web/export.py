@@ -45,7 +45,12 @@ SESSION_COLUMNS = [
 
 
 def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[str, Any]]:
-    """One row per legal placement on the given stages' levels, in the published format."""
+    """One row per legal placement on the given stages' levels, in the published format.
+
+    Placements still awaiting the server's re-simulation are re-simulated first, here, so
+    the export never lacks a server outcome (one this experiment's levels cannot give, of
+    data recorded under another config, is left empty)."""
+    store.resim.settle()
     q = (
         sa.select(Placement, Assignment, Participant, Session, Event)
         .join(Session, Session.id == Placement.session_id)
@@ -60,6 +65,7 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
     )
     rows = []
     with store.tx() as db:
+        order = trial_orders(db)
         for p, a, part, s, e in db.execute(q):
             rows.append(
                 {
@@ -71,8 +77,9 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
                     "PosY": p.y,
                     "Time": p.client_ms,
                     "SuccessTrial": a.solved,
-                    "TrialOrder": a.position,
-                    "SuccessPlace": bool(p.server_success),
+                    "TrialOrder": order[(a.session_id, a.position)],
+                    # The server's outcome; the page's where the server could not re-simulate it.
+                    "SuccessPlace": bool(p.server_success if p.server_legal is not None else p.client_success),
                     "session_id": s.id,
                     "study_id": part.study_id,
                     "stage": a.stage,
@@ -87,6 +94,22 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
                 }
             )
     return rows
+
+
+def trial_orders(db) -> dict[tuple[str, int], int]:
+    """(session, position) -> TrialOrder as the published data numbers it: the level's index
+    among the practice and main levels the participant played, from 0 (the playground is not
+    counted: in FullGameSuccessData.csv the main levels start at 2, after two practice levels)."""
+    q = sa.select(Assignment.session_id, Assignment.position, Assignment.stage).order_by(
+        Assignment.session_id, Assignment.position
+    )
+    out: dict[tuple[str, int], int] = {}
+    counted: dict[str, int] = {}
+    for sid, pos, stage in db.execute(q):
+        n = counted.get(sid, 0)
+        out[(sid, pos)] = n if stage != "playground" else -1
+        counted[sid] = n + (stage != "playground")
+    return out
 
 
 def event_rows(store) -> list[dict[str, Any]]:

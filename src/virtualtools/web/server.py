@@ -68,12 +68,18 @@ class _TooLarge(Exception):
     pass
 
 
-def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: int | None = None) -> FastAPI:
-    """The server's app on a store at ``db_url`` (migrated on start)."""
+def create_app(
+    experiment: Experiment, db_url: str, *, admin_token: str, seed: int | None = None, resim_nice: int = 0
+) -> FastAPI:
+    """The server's app on a store at ``db_url`` (migrated on start). ``resim_nice``: lower
+    the CPU priority of the re-simulations' node worker by this much (``vtools serve``: 10)."""
     store = Store(db_url, experiment, seed=seed)
 
     @asynccontextmanager
     async def lifespan(_app):
+        # Re-simulates placements off the request path, beginning with any a killed server
+        # left pending.
+        store.resim.start(nice=resim_nice)
         yield
         store.close()
 
@@ -109,13 +115,15 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
 
     if STATIC.is_dir():
         app.mount("/static", StaticFiles(directory=STATIC), name="static")
+        # The jsPsych plugin, its example timeline and (after make setup) jsPsych itself.
+        app.mount("/jspsych", StaticFiles(directory=STATIC / "jspsych", html=True), name="jspsych")
 
     # -- the participant's API ----------------------------------------------------------------
 
     @app.post("/api/session")
-    def start(req: StartRequest) -> dict[str, Any]:
+    async def start(req: StartRequest):
         """Start the session of (STUDY_ID, PROLIFIC_PID), or resume it."""
-        return store.start(req.model_dump())
+        return JSONResponse(await store.start_async(req))
 
     @app.get("/api/session/{session_id}/state")
     def state(session_id: str, x_session_token: str | None = Header(default=None)) -> dict[str, Any]:
@@ -123,9 +131,11 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         return store.state(session_id, x_session_token)
 
     @app.post("/api/session/{session_id}/events")
-    def events(session_id: str, ev: EventIn, x_session_token: str | None = Header(default=None)) -> dict[str, Any]:
-        """Store one event; the acknowledgement comes after the commit."""
-        return store.append(session_id, x_session_token, ev.model_dump())
+    async def events(session_id: str, ev: EventIn, x_session_token: str | None = Header(default=None)):
+        """Store one event; the acknowledgement comes after the commit (a placement's server
+        outcome is re-simulated after it: ``server_outcome: pending``)."""
+        # A JSONResponse as is: the busiest route skips the response model's encoding.
+        return JSONResponse(await store.append_async(session_id, x_session_token, ev))
 
     @app.post("/api/session/{session_id}/complete")
     def complete(session_id: str, req: CompleteRequest, x_session_token: str | None = Header(default=None)):
@@ -138,6 +148,29 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         if name not in experiment.levels:
             raise NotFound(f"unknown level {name!r}; this experiment has {sorted(experiment.levels)}")
         return json.loads(experiment.levels[name].level.to_json())
+
+    @app.get("/api/design")
+    def design() -> dict[str, Any]:
+        """The experiment's levels and design, for front ends that run the procedure
+        themselves (the jsPsych example timeline)."""
+        cfg = experiment.config
+        pairs = {n: e.pair for n, e in experiment.levels.items() if e.pair and e.pair in experiment.levels}
+        return {
+            "name": experiment.name,
+            "design": cfg["design"],
+            "playground": {
+                "level": Path(cfg["playground"]["level"]).stem,
+                **{k: cfg["playground"][k] for k in ("min_seconds", "min_placements")},
+            },
+            "practice": {
+                "levels": [Path(p).stem for p in cfg["practice"]["levels"]],
+                "time_limit_s": cfg["practice"]["time_limit_s"],
+            },
+            "main": list(experiment.main),
+            "pairs": pairs,
+            "time_limit_s": cfg["time_limit_s"],
+            "texts": cfg["texts"],
+        }
 
     @app.get("/replay", include_in_schema=False)
     def replay():
@@ -159,6 +192,7 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         """Participants, their status and progress."""
         check(request)
         rows = export.session_rows(store)
+        backlog = store.resim.status()["pending"]
         tok = html.escape(request.query_params.get("token", ""))
         cells = "".join(
             f"<tr><td>{html.escape(r['pseudonym'])}</td><td>{html.escape(r['study_id'])}</td><td>{html.escape(r['status'])}</td>"
@@ -171,7 +205,8 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
         links += f' · <a href="/replay?token={tok}">replay</a>'
         return (
             "<!doctype html><meta charset=utf-8><title>Admin</title><h1>Participants</h1>"
-            f"<p>{len(rows)} sessions · {links}</p><table border=1 cellpadding=4><tr><th>participant</th><th>study</th>"
+            f"<p>{len(rows)} sessions · {backlog} placements awaiting re-simulation · {links}</p>"
+            "<table border=1 cellpadding=4><tr><th>participant</th><th>study</th>"
             f"<th>status</th><th>stage</th><th>events</th><th>code</th></tr>{cells}</table>"
         )
 
@@ -179,6 +214,13 @@ def create_app(experiment: Experiment, db_url: str, *, admin_token: str, seed: i
     def participants(request: Request) -> list[dict[str, Any]]:
         check(request)
         return export.session_rows(store)
+
+    @app.get("/admin/status")
+    def status(request: Request) -> dict[str, Any]:
+        """The re-simulation's backlog and the group commit's counts."""
+        check(request)
+        c = store.committer
+        return {"resimulation": store.resim.status(), "commits": {"transactions": c.batches, "events": c.jobs}}
 
     @app.get("/admin/placements.json")
     def placements(request: Request) -> list[dict[str, Any]]:
