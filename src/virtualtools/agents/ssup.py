@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import json
 import numbers
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields, replace
 from functools import cache
 from pathlib import Path
@@ -53,7 +54,7 @@ from typing import Any
 
 import numpy as np
 
-from ..world import Level, NoiseModel, check_many, simulate_many
+from ..world import Level, NoiseModel, Outcome, check_many, simulate_many
 from ..world.executors import resolve_executor
 from ..world.reward import baseline_distance, reward
 from .base import AgentError, Environment, sim_seeds
@@ -61,6 +62,9 @@ from .policy import MixturePolicy
 from .prior import ObjectPrior, UniformPrior
 
 Action = tuple[str, tuple[float, float]]
+# Learning the internal model from an observed failure: (action, real outcome with its path)
+# -> (the level to simulate on from now on, imagined simulations the learning cost).
+Learner = Callable[[Action, Outcome], tuple[Level, int]]
 POLICY_ROUNDS = 8  # batches of policy draws before a proposal falls back to the prior (note 7)
 FITTED_FILE = Path(__file__).with_name("ssup_fitted.json")  # the configuration fitted to people
 
@@ -167,10 +171,22 @@ class SSUP:
         run_ssup(env, self.config, rng, executor=self.executor)
 
 
-def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator, *, executor: Any = None) -> None:
+def run_ssup(
+    env: Environment,
+    cfg: SSUPConfig,
+    rng: np.random.Generator,
+    *,
+    executor: Any = None,
+    learn: Learner | None = None,
+) -> None:
     """Algorithm S1 on ``env.level`` until solved or out of attempts. ``executor`` runs the
-    imagined simulations (this process by default); it changes the speed, never the run."""
+    imagined simulations (this process by default); it changes the speed, never the run.
+
+    ``learn`` (the parameter-tuning model, paramtune.py) is called after every failed
+    placement that leaves attempts; the level it returns replaces the internal model's level
+    for every later imagined simulation (legality is always the real level's)."""
     level: Level = env.level
+    sim_level = level  # what the internal model simulates (changed only by ``learn``)
     tools = level.tool_order
     prior = ObjectPrior(level, cfg.sigma_x, cfg.sigma_y) if cfg.prior == "object" else UniformPrior(level)
     noise = NoiseModel(collision_direction=cfg.noise_direction, collision_elasticity=cfg.noise_elasticity)
@@ -188,8 +204,8 @@ def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator, *, exe
             return []
         batch = [a for a in actions for _ in range(cfg.n_sims)]
         seeds = sim_seeds(rng, len(batch)) if seeds is None else seeds
-        outs = simulate_many(level, batch, noise, seeds=seeds, final_state=False, executor=ex)
-        r = np.array([reward(level, o, base_d) for o in outs]).reshape(len(actions), cfg.n_sims)
+        outs = simulate_many(sim_level, batch, noise, seeds=seeds, final_state=False, executor=ex)
+        r = np.array([reward(sim_level, o, base_d) for o in outs]).reshape(len(actions), cfg.n_sims)
         return [float(v) for v in r.mean(axis=1)]
 
     # Sample n_init points from the prior for each tool; simulate them for noisy rewards.
@@ -224,11 +240,15 @@ def run_ssup(env: Environment, cfg: SSUPConfig, rng: np.random.Generator, *, exe
 
     def act(a: Action, thoughts: list[tuple[Action, float]]) -> None:
         """Try a in the world; if it fails, imagine the other tools there and update."""
-        nonlocal used
+        nonlocal used, sim_level, base_d
         out, r = env.act(a[0], a[1], simulations=used)
         tried.add(a)
         if out.success or env.done:
             return
+        if learn is not None:  # refit the simulator to what was seen, then plan with it
+            sim_level, cost = learn(a, out)
+            used += cost
+            base_d = baseline_distance(sim_level, noise)
         # Simulate the other two tools at the same position (S2.3.1) ...
         cf: list[tuple[Action, float]] = []
         if cfg.use_simulator and cfg.use_update and cfg.counterfactual:
