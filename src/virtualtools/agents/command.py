@@ -22,12 +22,13 @@ def _executor(name: str):
 
 
 def run_cmd(
-    agent: Annotated[str, typer.Option(help="ssup, prior_sim, prior_update, sim_update or guessing")],
+    agent: Annotated[str, typer.Option(help="ssup, prior_sim, prior_update, sim_update, paramtune, dqn or guessing")],
     levels: Annotated[list[Path], typer.Option("--levels", help="Level files or folders; repeat for several")],
     out: Annotated[Path, typer.Option(help="The run file to write (CSV, published model-file columns first)")],
     runs: Annotated[int, typer.Option(min=1, help="Runs per level")] = 250,
     config: Annotated[
-        Path | None, typer.Option(help="SSUP parameters (JSON or TOML); default values otherwise")
+        Path | None,
+        typer.Option(help="Agent parameters (JSON or TOML): SSUP's; paramtune adds mh_*; dqn takes model=checkpoint"),
     ] = None,
     seed: Annotated[int, typer.Option(min=0, help="The sweep's seed; each run's seed derives from it")] = 0,
     attempts: Annotated[int, typer.Option(min=1, help="Placements before a run counts as unsolved")] = MAX_ATTEMPTS,

@@ -39,7 +39,8 @@ from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT, find_level_files
 COLUMNS = ("Trial", "Idx", "AttemptNum", "TotalAttempts", "Tool", "PosX", "PosY")
 EXTRA = ("SuccessPlace", "Seed", "Simulations", "Engine")
 HEADER = ",".join(COLUMNS + EXTRA) + "\n"
-AGENTS = (*VARIANTS, "guessing")
+# paramtune: S4's parameter tuning; dqn: S3's DQN + Updating (needs the ml extra, torch).
+AGENTS = (*VARIANTS, "paramtune", "dqn", "guessing")
 
 
 class SweepError(VirtualToolsError, ValueError):
@@ -63,6 +64,14 @@ def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "c
         if config:
             raise AgentError(f"{source}: the guessing agent takes no parameters, got {sorted(config)}")
         return Guessing()
+    if name == "paramtune":
+        from ..agents.paramtune import ParamTune, split_config
+
+        return ParamTune(*split_config(dict(config or {}), source))
+    if name == "dqn":
+        from ..agents.dqn import DQNAgent  # torch is imported only here
+
+        return DQNAgent.from_config(dict(config or {}), source)
     if name not in VARIANTS:
         raise AgentError(f"unknown agent {name!r}; use one of {list(AGENTS)}")
     # Parameters not given keep their fitted values (agents/ssup_fitted.json).
@@ -109,8 +118,10 @@ def load_levels(paths: Sequence[str | Path], *, launch_swap: bool = LAUNCH_SWAP_
 
 def check_playable(agent: str, trial: str, level: Level) -> None:
     """Refuse, before the sweep starts, a level the agent cannot play."""
-    if agent != "guessing" and VARIANTS[agent].get("prior") != "uniform":
+    if agent == "paramtune" or (agent in VARIANTS and VARIANTS[agent].get("prior") != "uniform"):
         ObjectPrior(level, 1.0, 1.0)  # raises when there is no dynamic object
+    if agent == "dqn" and len(level.tool_order) != 3:
+        raise AgentError(f"level {trial!r} has {len(level.tool_order)} tools; the DQN's tool head has 3")
     pts = grid(20, 10)
     for tool in level.tool_order:
         if not any(c.legal for c in check_many(level, [(tool, p) for p in pts])):
