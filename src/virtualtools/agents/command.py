@@ -102,6 +102,72 @@ def guessing_stats_cmd(
         close_shared()
 
 
+def train_dqn_cmd(
+    out: Annotated[Path, typer.Option(help="The checkpoint to write (model.pt); logs, checkpoints, plot beside it")],
+    templates: Annotated[
+        str, typer.Option(help="Comma-separated generator templates (default: the paper's five)")
+    ] = "Basic,Catapult,Shafts,Table,Towers",
+    train_levels: Annotated[int, typer.Option(min=1, help="Training levels per template: seeds 0..N-1")] = 900,
+    val_levels: Annotated[int, typer.Option(min=0, help="Validation levels per template")] = 100,
+    val_start: Annotated[int, typer.Option(min=0, help="First validation seed (the paper's split: 900)")] = 900,
+    steps: Annotated[int, typer.Option(min=1, help="Training instances (the paper: 150,000)")] = 150_000,
+    eps_steps: Annotated[
+        int | None, typer.Option(min=1, help="Steps of the linear epsilon schedule (2/3 of steps)")
+    ] = None,
+    epoch: Annotated[int, typer.Option(min=1, help="Instances per point of the training curve")] = 1000,
+    checkpoint_every: Annotated[int, typer.Option(min=1, help="Steps between checkpoints (and validations)")] = 10_000,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the network, the schedule and the replay")] = 0,
+    threads: Annotated[int, typer.Option(min=1, help="Torch CPU threads")] = 1,
+) -> None:
+    """Train S3's DQN on generated levels; writes OUT, checkpoints, the logs and a Fig. 9-style plot."""
+    try:
+        import torch
+
+        from .dqn_train import TrainConfig, generated_levels, plot_training, train
+
+        torch.set_num_threads(threads)
+        names = [t.strip() for t in templates.split(",") if t.strip()]
+        cfg = TrainConfig(
+            steps=steps,
+            eps_steps=eps_steps or max(1, 2 * steps // 3),
+            epoch=min(epoch, steps),
+            checkpoint_every=checkpoint_every,
+            seed=seed,
+        )
+        with Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("eta"),
+            TimeRemainingColumn(),
+            TextColumn("{task.fields[note]}"),
+            console=console,
+        ) as bar:
+            n_lv = len(names) * (train_levels + val_levels)
+            gen = bar.add_task("levels", total=n_lv, note="generated or read from the cache")
+            tr = generated_levels(names, range(train_levels), lambda: bar.advance(gen))
+            va = generated_levels(names, range(val_start, val_start + val_levels), lambda: bar.advance(gen))
+            task = bar.add_task("train", total=steps, note="")
+
+            def progress(step: int, rec: dict) -> None:
+                note = f"reward {rec['reward_all']:+.3f} loss {rec['loss']:.3f} eps {rec['epsilon']:.2f}" if rec else ""
+                bar.update(task, completed=step, note=note)
+
+            info = {"label": f"vtools train-dqn: {steps} steps, {train_levels} training levels per template"}
+            res = train(tr, va, cfg, out, info=info, progress=progress)
+        png = plot_training(res["log"], res["val"], out.with_suffix(".png"))
+    except VirtualToolsError as e:
+        console.print(f"[red]error:[/red] {e}")
+        raise typer.Exit(2) from None
+    finally:
+        from ..world.executors import close_shared
+
+        close_shared()
+    console.print(f"wrote {out}, {res['log']}, {res['val']} and {png}")
+
+
 def register(app: typer.Typer) -> None:
     app.command("run")(run_cmd)
     app.command("guessing-stats")(guessing_stats_cmd)
+    app.command("train-dqn")(train_dqn_cmd)

@@ -1,0 +1,240 @@
+"""Training the DQN of S3 on generated levels: epsilon-greedy with a linear schedule, a replay
+buffer, RMSProp at lr 2.5e-4, batches of 32 (S3.1); validation accuracy per template.
+
+One step is one instance: a training level drawn uniformly, one placement (epsilon-greedy)
+played in the real game, its normalised reward stored, then one gradient step on a batch drawn
+from the buffer (dqn.py, note 4). The paper trained for 150,000 instances on 900 levels per
+template of its five templates and validated on the other 100 (seeds 0-899 and 900-999 here).
+
+Outputs beside ``out``: checkpoints ``<stem>.step<N>.pt`` every ``checkpoint_every`` steps, the
+final ``out``, a log ``<stem>.log.csv`` (one row per epoch: mean reward per template, loss,
+epsilon) and ``<stem>.val.csv`` (validation accuracy per template at each checkpoint).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from ..world import Level, reward, simulate
+from .base import AgentError
+from .dqn import QNet, greedy, level_input, random_action, save_checkpoint, to_tensors
+
+PAPER_TEMPLATES = ("Basic", "Catapult", "Shafts", "Table", "Towers")  # S3.2
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Training settings; the paper's where S3 gives them."""
+
+    steps: int = 150_000  # §5.2: instances observed
+    batch_size: int = 32  # S3.1
+    lr: float = 2.5e-4  # S3.1, RMSProp
+    eps_start: float = 1.0  # linear schedule (S3.1); the end points are not given
+    eps_end: float = 0.05
+    eps_steps: int = 100_000  # steps over which epsilon falls from eps_start to eps_end
+    buffer: int = 50_000  # replay capacity, in instances
+    epoch: int = 1000  # §5.2 Fig. 9A: instances per point of the training curve
+    checkpoint_every: int = 10_000
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("steps", "batch_size", "eps_steps", "buffer", "epoch", "checkpoint_every"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise AgentError(f"TrainConfig.{name} must be a positive integer, got {v!r}")
+        if not (0 <= self.eps_end <= self.eps_start <= 1):
+            raise AgentError(f"epsilon must fall within [0, 1]: got {self.eps_start} -> {self.eps_end}")
+        if not (self.lr > 0 and math.isfinite(self.lr)):
+            raise AgentError(f"TrainConfig.lr must be a positive number, got {self.lr!r}")
+
+    def epsilon(self, step: int) -> float:
+        f = min(1.0, step / self.eps_steps)
+        return self.eps_start + f * (self.eps_end - self.eps_start)
+
+
+def generated_levels(templates: Sequence[str], seeds: Sequence[int], progress: Callable | None = None) -> list[Level]:
+    """Instances of each template for ``seeds`` (generated once, then read from the cache)."""
+    from ..envs.levels import generated
+
+    out = []
+    for t in templates:
+        for s in seeds:
+            out.append(generated(t, int(s)))
+            if progress:
+                progress()
+    return out
+
+
+def template_of(level: Level) -> str:
+    return str(level.meta.get("generator") or (level.name or "?").split("_")[0])
+
+
+def batch_loss(net: QNet, inputs: list, rows: np.ndarray) -> torch.Tensor:
+    """Mean squared error of both heads against the observed rewards of replay ``rows``
+    ((level index, tool, cell, reward) each): the tool head's value of the tool used and the
+    position head's value of the cell used both regress to the reward (dqn.py, note 4)."""
+    idx, tools, cells = rows[:, 0].astype(int), rows[:, 1].astype(int), rows[:, 2].astype(int)
+    target = torch.from_numpy(rows[:, 3]).float()
+    qt, qp = net(*to_tensors([inputs[i] for i in idx]))
+    ar = torch.arange(len(rows))
+    return 0.5 * (((qt[ar, tools] - target) ** 2).mean() + ((qp[ar, cells] - target) ** 2).mean())
+
+
+def validate(net: QNet, inputs: list, batch: int = 64) -> dict[str, float]:
+    """Greedy accuracy on each template's validation levels (and ``all``)."""
+    wins: dict[str, list[bool]] = {}
+    net.eval()
+    with torch.no_grad():
+        for i in range(0, len(inputs), batch):
+            chunk = inputs[i : i + batch]
+            qt, qp = net(*to_tensors(chunk))
+            for inp, a, b in zip(chunk, qt.numpy(), qp.numpy()):
+                out = simulate(inp.level, *inp.action(*greedy(a, b, inp.legal)))
+                wins.setdefault(template_of(inp.level), []).append(bool(out.success))
+    net.train()
+    acc = {t: float(np.mean(w)) for t, w in wins.items()}
+    acc["all"] = float(np.mean([x for w in wins.values() for x in w])) if wins else float("nan")
+    return acc
+
+
+def train(
+    train_levels: Sequence[Level],
+    val_levels: Sequence[Level],
+    cfg: TrainConfig,
+    out: str | Path,
+    *,
+    info: dict[str, Any] | None = None,
+    progress: Callable[[int, dict[str, float]], None] | None = None,
+) -> dict[str, Any]:
+    """Train a :class:`QNet` from scratch (seeded). Returns the network, the training inputs,
+    the replay rows, the last epoch's record, the per-step losses and the log files."""
+    if not train_levels:
+        raise AgentError("no training levels")
+    out = Path(out)
+    torch.manual_seed(cfg.seed)
+    rng = np.random.default_rng(cfg.seed)
+    net = QNet()
+    opt = torch.optim.RMSprop(net.parameters(), lr=cfg.lr)
+    tr = [level_input(lv) for lv in train_levels]
+    va = [level_input(lv) for lv in val_levels]
+    names = sorted({template_of(i.level) for i in tr})
+    # Replay: (level index, tool, cell, reward), a ring of cfg.buffer rows.
+    buf = np.zeros((cfg.buffer, 4))
+    n_buf = 0
+    stem = out.with_suffix("")
+    log_path, val_path = Path(f"{stem}.log.csv"), Path(f"{stem}.val.csv")
+    log_cols = ["epoch", "step", "epsilon", "loss", "reward_all", *[f"reward_{t}" for t in names], "seconds"]
+    val_cols = ["step", "all", *sorted({template_of(i.level) for i in va})]
+    log_f, val_f = open(log_path, "w", newline=""), open(val_path, "w", newline="")
+    log_w, val_w = csv.writer(log_f), csv.writer(val_f)
+    log_w.writerow(log_cols)
+    val_w.writerow(val_cols)
+    ep_rewards: dict[str, list[float]] = {t: [] for t in names}
+    ep_losses: list[float] = []
+    losses: list[float] = []
+    record: dict[str, Any] = {}
+    t0 = time.time()
+    base = {"train": asdict(cfg), "templates": names, "train_levels": len(tr), "val_levels": len(va), **(info or {})}
+
+    def checkpoint(step: int, path: Path) -> None:
+        acc = validate(net, va) if va else {}
+        if va:
+            val_w.writerow([step] + [acc.get(c, "") for c in val_cols[1:]])
+            val_f.flush()
+        save_checkpoint(path, net, {**base, "steps_done": step, "validation": acc})
+
+    try:
+        for step in range(1, cfg.steps + 1):
+            k = int(rng.integers(len(tr)))
+            inp = tr[k]
+            if rng.random() < cfg.epsilon(step - 1):
+                t, c = random_action(inp.legal, rng)
+            else:
+                with torch.no_grad():
+                    qt, qp = net(*inp.tensors())
+                t, c = greedy(qt[0].numpy(), qp[0].numpy(), inp.legal)
+            o = simulate(inp.level, *inp.action(t, c))
+            r = float(reward(inp.level, o))
+            buf[n_buf % cfg.buffer] = (k, t, c, r)
+            n_buf += 1
+            ep_rewards[template_of(inp.level)].append(r)
+            # One gradient step on a batch from the buffer (note 4 of dqn.py: the target is r).
+            rows = buf[rng.integers(min(n_buf, cfg.buffer), size=cfg.batch_size)]
+            loss = batch_loss(net, tr, rows)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            ep_losses.append(loss.item())
+            losses.append(loss.item())
+            if step % cfg.epoch == 0 or step == cfg.steps:
+                allr = [x for v in ep_rewards.values() for x in v]
+                record = {
+                    "epoch": (step - 1) // cfg.epoch,
+                    "step": step,
+                    "epsilon": cfg.epsilon(step - 1),
+                    "loss": float(np.mean(ep_losses)),
+                    "reward_all": float(np.mean(allr)),
+                    **{f"reward_{t}": float(np.mean(v)) if v else "" for t, v in ep_rewards.items()},
+                    "seconds": round(time.time() - t0, 1),
+                }
+                log_w.writerow([record[c] for c in log_cols])
+                log_f.flush()
+                ep_rewards = {t: [] for t in names}
+                ep_losses = []
+            if step % cfg.checkpoint_every == 0 and step < cfg.steps:
+                checkpoint(step, Path(f"{stem}.step{step}.pt"))
+            if progress:
+                progress(step, record)
+        checkpoint(cfg.steps, out)
+    finally:
+        log_f.close()
+        val_f.close()
+    return {
+        "net": net,
+        "inputs": tr,
+        "replay": buf[: min(n_buf, cfg.buffer)].copy(),
+        "record": record,
+        "losses": losses,
+        "log": log_path,
+        "val": val_path,
+    }
+
+
+def plot_training(log_csv: str | Path, val_csv: str | Path, png: str | Path) -> Path:
+    """Fig. 9-style figure: training reward per epoch (per template and all), and validation
+    accuracy per template at each checkpoint."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    log = pd.read_csv(log_csv)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+    for c in [c for c in log.columns if c.startswith("reward_")]:
+        name = c.removeprefix("reward_")
+        a.plot(log["step"], log[c], label=name, color="red" if name == "all" else None, lw=2 if name == "all" else 1)
+    a.axhline(0, color="grey", lw=0.5)
+    a.set(xlabel="instances", ylabel="mean reward per epoch", title="A  training reward")
+    a.legend(fontsize=8)
+    val = pd.read_csv(val_csv) if Path(val_csv).stat().st_size else None
+    if val is not None and len(val):
+        for c in val.columns[1:]:
+            b.plot(val["step"], val[c], marker="o", label=c, color="red" if c == "all" else None)
+        b.set_ylim(0, 1)
+        b.legend(fontsize=8)
+    b.set(xlabel="instances", ylabel="greedy accuracy", title="B  validation accuracy per template")
+    fig.tight_layout()
+    png = Path(png)
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return png
