@@ -1,0 +1,131 @@
+"""DQN + Updating (S3): the network's shapes, a tiny training run on CPU, the agent in the runner.
+
+Everything here needs PyTorch (the ml extra) and is skipped without it; the tests that the
+package never imports torch, and says how to get it, are in test_dqn_optional.py.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+torch = pytest.importorskip("torch", reason="PyTorch is not installed (the ml extra: pip install -e '.[ml]')")
+
+from virtualtools.agents import AgentError  # noqa: E402
+from virtualtools.agents.dqn import (  # noqa: E402
+    BUNDLED,
+    DQNAgent,
+    QNet,
+    cell_positions,
+    greedy,
+    level_input,
+    load_checkpoint,
+    save_checkpoint,
+)
+from virtualtools.agents.dqn_train import TrainConfig, batch_loss, plot_training, train  # noqa: E402
+from virtualtools.envs.levels import SUITE_DIR  # noqa: E402
+from virtualtools.experiment.runner import COLUMNS, load_levels, run_sweep  # noqa: E402
+from virtualtools.world import load_level  # noqa: E402
+
+LEVELS = ("Shafts_A", "Tower_A")
+
+
+@pytest.fixture(scope="module")
+def levels():
+    return [load_level(SUITE_DIR / f"{n}.json") for n in LEVELS]
+
+
+def test_forward_pass_has_the_shapes_of_s3():
+    net = QNet()
+    q_tool, q_pos = net(torch.zeros(2, 3, 90, 90), torch.zeros(2, 3, 3, 30, 30))
+    assert q_tool.shape == (2, 3) and q_pos.shape == (2, 400)
+    convs = [m for m in net.screen if isinstance(m, torch.nn.Conv2d)]
+    assert [c.out_channels for c in convs] == [32, 64, 32, 16]
+    assert [c.kernel_size[0] for c in convs] == [8, 4, 3, 2]
+    convs = [m for m in net.tool if isinstance(m, torch.nn.Conv2d)]
+    assert [c.out_channels for c in convs] == [12, 24, 12, 3]
+    assert [c.kernel_size[0] for c in convs] == [3, 4, 3, 2]
+    for head, n_out in ((net.tool_head, 3), (net.pos_head, 400)):
+        lin = [m for m in head if isinstance(m, torch.nn.Linear)]
+        assert [(m.out_features) for m in lin] == [100, n_out]  # 2-layer MLP, 100 hidden units
+
+
+def test_level_input_uses_the_raster_and_the_grid(levels):
+    inp = level_input(levels[0])
+    assert inp.screen.shape == (3, 90, 90) and inp.screen.dtype == np.uint8
+    assert inp.tools.shape == (3, 3, 30, 30) and inp.legal.shape == (3, 400)
+    assert inp.legal.any() and not inp.legal.all()  # some cells are inside objects
+    cells = cell_positions(levels[0])
+    assert tuple(cells[0]) == (15.0, 15.0) and tuple(cells[21]) == (45.0, 45.0)
+    t, c = greedy(np.array([0.0, 1.0, 0.5]), np.arange(400.0), inp.legal)
+    assert inp.legal[t, c]
+
+
+@pytest.fixture(scope="module")
+def tiny(levels, tmp_path_factory):
+    out = tmp_path_factory.mktemp("dqn") / "tiny.pt"
+    cfg = TrainConfig(steps=300, eps_steps=200, epoch=100, checkpoint_every=150, buffer=1000, seed=3)
+    torch.set_num_threads(1)
+    return out, cfg, train(levels, levels[:1], cfg, out)
+
+
+def test_a_tiny_training_run_lowers_the_loss(tiny):
+    out, cfg, res = tiny
+    rows = res["replay"]
+    assert len(rows) == 300
+    torch.manual_seed(cfg.seed)
+    untrained = QNet()  # the network training started from (same seed)
+    with torch.no_grad():
+        before = float(batch_loss(untrained, res["inputs"], rows))
+        after = float(batch_loss(res["net"], res["inputs"], rows))
+    assert after < 0.8 * before, (before, after)
+
+
+def test_training_writes_checkpoints_logs_and_a_plot(tiny, tmp_path):
+    out, cfg, res = tiny
+    assert out.exists() and out.with_name("tiny.step150.pt").exists()
+    log = pd.read_csv(res["log"])
+    assert list(log["step"]) == [100, 200, 300] and {"reward_Shafts", "reward_Tower"} <= set(log.columns)
+    val = pd.read_csv(res["val"])
+    assert list(val["step"]) == [150, 300] and val["all"].between(0, 1).all()
+    net, info = load_checkpoint(out)
+    assert info["steps_done"] == 300 and info["train"]["lr"] == 2.5e-4 and info["train"]["batch_size"] == 32
+    png = plot_training(res["log"], res["val"], tmp_path / "curve.png")
+    assert png.stat().st_size > 1000
+
+
+def test_checkpoint_errors_name_the_file(tmp_path):
+    with pytest.raises(AgentError, match="no such DQN checkpoint"):
+        load_checkpoint(tmp_path / "none.pt")
+    bad = tmp_path / "bad.pt"
+    bad.write_text("not torch")
+    with pytest.raises(AgentError, match="bad.pt: not a DQN checkpoint"):
+        load_checkpoint(bad)
+    save_checkpoint(tmp_path / "ok.pt", QNet(), {"label": "test"})
+    assert load_checkpoint(tmp_path / "ok.pt")[1] == {"label": "test"}
+    with pytest.raises(AgentError, match="unknown DQN parameter"):
+        DQNAgent.from_config({"lr": 1})
+
+
+def test_dqn_runs_through_the_runner(tiny, tmp_path):
+    out, _, _ = tiny
+    d = tmp_path / "levels"
+    d.mkdir()
+    for n in LEVELS:
+        (d / f"{n}.json").write_text((SUITE_DIR / f"{n}.json").read_text())
+    runs = tmp_path / "runs.csv"
+    n = run_sweep("dqn", load_levels([d]), 2, runs, config={"model": str(out)}, seed=4, attempts=3)
+    assert n == 4
+    df = pd.read_csv(runs)
+    assert tuple(df.columns[:7]) == COLUMNS and set(df["Trial"]) == set(LEVELS)
+    assert (df["Simulations"] == 0).all()  # the DQN imagines nothing
+    again = tmp_path / "again.csv"
+    run_sweep("dqn", load_levels([d]), 2, again, config={"model": str(out)}, seed=4, attempts=3)
+    assert again.read_bytes() == runs.read_bytes()  # seeded
+
+
+@pytest.mark.skipif(not BUNDLED.exists(), reason="no bundled checkpoint in this checkout")
+def test_the_bundled_checkpoint_is_labelled_as_brief():
+    _, info = load_checkpoint(BUNDLED)
+    assert "brief" in info["label"] and info["steps_done"] < 150_000

@@ -1,0 +1,33 @@
+"""PyTorch is optional: the package never imports it, and the DQN says how to get it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+
+def _run(code: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+
+
+def test_importing_the_package_and_its_cli_never_imports_torch():
+    r = _run(
+        "import sys, virtualtools, virtualtools.agents, virtualtools.experiment.runner, virtualtools.cli\n"
+        "import virtualtools.agents.paramtune\n"
+        "assert 'torch' not in sys.modules, 'torch was imported'\n"
+    )
+    assert r.returncode == 0, r.stderr
+
+
+def test_without_torch_the_dqn_agent_is_refused_with_a_clear_error():
+    r = _run(
+        "import sys; sys.modules['torch'] = None\n"
+        "from virtualtools.agents import AgentError\n"
+        "from virtualtools.experiment.runner import make_agent\n"
+        "try:\n"
+        "    make_agent('dqn')\n"
+        "except AgentError as e:\n"
+        "    print(e)\n"
+    )
+    assert r.returncode == 0, r.stderr
+    assert "needs PyTorch" in r.stdout and "ml" in r.stdout
