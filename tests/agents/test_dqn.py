@@ -70,6 +70,7 @@ def tiny(levels, tmp_path_factory):
     return out, cfg, train(levels, levels[:1], cfg, out)
 
 
+@pytest.mark.slow
 def test_a_tiny_training_run_lowers_the_loss(tiny):
     out, cfg, res = tiny
     rows = res["replay"]
@@ -82,6 +83,7 @@ def test_a_tiny_training_run_lowers_the_loss(tiny):
     assert after < 0.8 * before, (before, after)
 
 
+@pytest.mark.slow
 def test_training_writes_checkpoints_logs_and_a_plot(tiny, tmp_path):
     out, cfg, res = tiny
     assert out.exists() and out.with_name("tiny.step150.pt").exists()
@@ -108,6 +110,7 @@ def test_checkpoint_errors_name_the_file(tmp_path):
         DQNAgent.from_config({"lr": 1})
 
 
+@pytest.mark.slow
 def test_dqn_runs_through_the_runner(tiny, tmp_path):
     out, _, _ = tiny
     d = tmp_path / "levels"

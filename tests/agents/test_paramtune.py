@@ -51,6 +51,7 @@ def ramp_level(block_density: float):
     )
 
 
+@pytest.mark.slow
 def test_mh_recovers_the_density_the_observation_was_made_with():
     # The model believes density 1 (its prior's centre); the world's block has 1.4. The paper's
     # settings: 5 chains, 20 iterations, 5 burn-in, 20 noisy simulations per psi, 50 times.
