@@ -257,6 +257,15 @@ class DQNAgent:
         return cls(DQNConfig(**d))
 
     def play(self, env: Environment, rng: np.random.Generator) -> None:
+        # One thread: a reduction's order, hence the run, then does not depend on the executor.
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)
+        try:
+            self._play(env, rng)
+        finally:
+            torch.set_num_threads(threads)
+
+    def _play(self, env: Environment, rng: np.random.Generator) -> None:
         cfg = self.config
         inp = _cached_input(env.level)
         net = copy.deepcopy(self.net)  # each run learns on its own copy
