@@ -132,3 +132,21 @@ def test_dqn_runs_through_the_runner(tiny, tmp_path):
 def test_the_bundled_checkpoint_is_labelled_as_brief():
     _, info = load_checkpoint(BUNDLED)
     assert "brief" in info["label"] and info["steps_done"] < 150_000
+
+
+def test_fig9b_groups_models_by_training_regime(tmp_path):
+    from virtualtools.agents.dqn_train import plot_regimes, regime_accuracy
+
+    ck = {
+        "basic": {"templates": ["Basic"], "validation": {"Basic": 0.8, "Table": 0.1, "all": 0.45}},
+        "table": {"templates": ["Table"], "validation": {"Basic": 0.2, "Table": 0.6}},
+        "all": {"templates": ["Basic", "Table"], "validation": {"Basic": 0.5, "Table": 0.3}},
+    }
+    acc = regime_accuracy(ck)
+    assert acc == {
+        "Basic": {"within": 0.8, "across": 0.2, "all": 0.5},
+        "Table": {"within": 0.6, "across": 0.1, "all": 0.3},
+    }
+    assert plot_regimes(ck, tmp_path / "b.png").stat().st_size > 1000
+    with pytest.raises(AgentError, match="no checkpoint has validation"):
+        plot_regimes({"x": {"templates": ["Basic"]}}, tmp_path / "c.png")

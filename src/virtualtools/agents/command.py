@@ -107,6 +107,9 @@ def train_dqn_cmd(
     templates: Annotated[
         str, typer.Option(help="Comma-separated generator templates (default: the paper's five)")
     ] = "Basic,Catapult,Shafts,Table,Towers",
+    val_templates: Annotated[
+        str | None, typer.Option(help="Templates to validate on (default: --templates); others give Fig. 9B's across")
+    ] = None,
     train_levels: Annotated[int, typer.Option(min=1, help="Training levels per template: seeds 0..N-1")] = 900,
     val_levels: Annotated[int, typer.Option(min=0, help="Validation levels per template")] = 100,
     val_start: Annotated[int, typer.Option(min=0, help="First validation seed (the paper's split: 900)")] = 900,
@@ -118,6 +121,9 @@ def train_dqn_cmd(
     checkpoint_every: Annotated[int, typer.Option(min=1, help="Steps between checkpoints (and validations)")] = 10_000,
     seed: Annotated[int, typer.Option(min=0, help="Seed of the network, the schedule and the replay")] = 0,
     threads: Annotated[int, typer.Option(min=1, help="Torch CPU threads")] = 1,
+    label: Annotated[
+        str | None, typer.Option(help="What the checkpoint is, stored in it (e.g. 'brief CPU training')")
+    ] = None,
 ) -> None:
     """Train S3's DQN on generated levels; writes OUT, checkpoints, the logs and a Fig. 9-style plot."""
     try:
@@ -144,17 +150,18 @@ def train_dqn_cmd(
             TextColumn("{task.fields[note]}"),
             console=console,
         ) as bar:
-            n_lv = len(names) * (train_levels + val_levels)
+            vnames = [t.strip() for t in (val_templates or templates).split(",") if t.strip()]
+            n_lv = len(names) * train_levels + len(vnames) * val_levels
             gen = bar.add_task("levels", total=n_lv, note="generated or read from the cache")
             tr = generated_levels(names, range(train_levels), lambda: bar.advance(gen))
-            va = generated_levels(names, range(val_start, val_start + val_levels), lambda: bar.advance(gen))
+            va = generated_levels(vnames, range(val_start, val_start + val_levels), lambda: bar.advance(gen))
             task = bar.add_task("train", total=steps, note="")
 
             def progress(step: int, rec: dict) -> None:
                 note = f"reward {rec['reward_all']:+.3f} loss {rec['loss']:.3f} eps {rec['epsilon']:.2f}" if rec else ""
                 bar.update(task, completed=step, note=note)
 
-            info = {"label": f"vtools train-dqn: {steps} steps, {train_levels} training levels per template"}
+            info = {"label": label or f"vtools train-dqn: {steps} steps, {train_levels} training levels per template"}
             res = train(tr, va, cfg, out, info=info, progress=progress)
         png = plot_training(res["log"], res["val"], out.with_suffix(".png"))
     except VirtualToolsError as e:
@@ -167,7 +174,26 @@ def train_dqn_cmd(
     console.print(f"wrote {out}, {res['log']}, {res['val']} and {png}")
 
 
+def plot_dqn_cmd(
+    checkpoints: Annotated[
+        list[Path], typer.Argument(help="Checkpoints of vtools train-dqn (one per training regime)")
+    ],
+    out: Annotated[Path, typer.Option(help="The PNG to write")],
+) -> None:
+    """Fig. 9B: validation accuracy per template of models trained within, across and on all templates."""
+    try:
+        from .dqn import load_checkpoint
+        from .dqn_train import plot_regimes
+
+        png = plot_regimes({str(p): load_checkpoint(p)[1] for p in checkpoints}, out)
+    except VirtualToolsError as e:
+        console.print(f"[red]error:[/red] {e}")
+        raise typer.Exit(2) from None
+    console.print(f"wrote {png}")
+
+
 def register(app: typer.Typer) -> None:
     app.command("run")(run_cmd)
     app.command("guessing-stats")(guessing_stats_cmd)
     app.command("train-dqn")(train_dqn_cmd)
+    app.command("plot-dqn")(plot_dqn_cmd)

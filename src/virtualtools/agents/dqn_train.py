@@ -238,3 +238,53 @@ def plot_training(log_csv: str | Path, val_csv: str | Path, png: str | Path) -> 
     fig.savefig(png, dpi=120)
     plt.close(fig)
     return png
+
+
+def regime_accuracy(checkpoints: dict[str, dict[str, Any]]) -> dict[str, dict[str, float]]:
+    """Fig. 9B's grouping from checkpoints' training records (``info``): per validation
+    template, the accuracy of the model trained on that template alone ("within"), of the
+    models trained on several templates including it ("all"), and the mean of the models
+    trained on one other template ("across")."""
+    out: dict[str, dict[str, list[float]]] = {}
+    for info in checkpoints.values():
+        trained = set(info.get("templates") or [])
+        for tpl, acc in (info.get("validation") or {}).items():
+            if tpl == "all":
+                continue
+            if trained == {tpl}:
+                regime = "within"
+            elif tpl in trained:
+                regime = "all"
+            elif len(trained) == 1:
+                regime = "across"
+            else:
+                continue
+            out.setdefault(tpl, {}).setdefault(regime, []).append(float(acc))
+    return {t: {r: float(np.mean(v)) for r, v in d.items()} for t, d in out.items()}
+
+
+def plot_regimes(checkpoints: dict[str, dict[str, Any]], png: str | Path) -> Path:
+    """Fig. 9B-style bars: validation accuracy per template, within vs all vs across."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    acc = regime_accuracy(checkpoints)
+    if not acc:
+        raise AgentError("no checkpoint has validation accuracies to plot (train with validation levels)")
+    tpls = sorted(acc)
+    regimes = ["within", "all", "across"]
+    fig, ax = plt.subplots(figsize=(1.6 * len(tpls) + 2, 3.5))
+    w = 0.27
+    for j, r in enumerate(regimes):
+        vals = [acc[t].get(r, np.nan) for t in tpls]
+        ax.bar(np.arange(len(tpls)) + (j - 1) * w, vals, w, label=r)
+    ax.set_xticks(np.arange(len(tpls)), tpls)
+    ax.set(ylim=(0, 1), ylabel="validation accuracy", title="DQN validation accuracy by training regime")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    png = Path(png)
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return png
