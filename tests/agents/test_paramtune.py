@@ -137,3 +137,21 @@ def test_paramtune_runs_through_the_runner(tmp_path):
     df = pd.read_csv(out)
     assert tuple(df.columns[:7]) == COLUMNS
     assert set(df["Trial"]) == {"Shelf"} and df["Idx"].nunique() == 2
+
+
+def test_a_pool_computes_the_same_likelihoods_as_this_process():
+    from virtualtools.world.executors import ProcessPool
+
+    level = ramp_level(1.0)
+    observed = simulate(ramp_level(1.4), *ACTION, path=True).path
+    cfg = TuneConfig(mh_sims=3)
+    keys = [("Block", "density")]
+    psis = np.array([[0.9], [1.2], [1.5]])
+    serial = Likelihood(level, ACTION, observed, keys, cfg, NoiseModel.paper())(psis, np.random.default_rng(2))
+    pool = ProcessPool(2)
+    try:
+        lik = Likelihood(level, ACTION, observed, keys, cfg, NoiseModel.paper(), executor=pool)
+        pooled = lik(psis, np.random.default_rng(2))
+    finally:
+        pool.close()
+    assert np.array_equal(serial, pooled) and lik.simulations == 9
