@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -314,4 +314,4 @@ class ParamTune:
             estimate = post.mean
             return with_psi(level, keys, estimate), post.simulations
 
-        run_ssup(env, replace(cfg), rng, executor=self.executor, learn=learn)
+        run_ssup(env, cfg, rng, executor=self.executor, learn=learn)
