@@ -179,13 +179,14 @@ def plot_dqn_cmd(
         list[Path], typer.Argument(help="Checkpoints of vtools train-dqn (one per training regime)")
     ],
     out: Annotated[Path, typer.Option(help="The PNG to write")],
+    title: Annotated[str, typer.Option(help="The figure's title")] = "DQN validation accuracy by training regime",
 ) -> None:
     """Fig. 9B: validation accuracy per template of models trained within, across and on all templates."""
     try:
         from .dqn import load_checkpoint
         from .dqn_train import plot_regimes
 
-        png = plot_regimes({str(p): load_checkpoint(p)[1] for p in checkpoints}, out)
+        png = plot_regimes({str(p): load_checkpoint(p)[1] for p in checkpoints}, out, title)
     except VirtualToolsError as e:
         console.print(f"[red]error:[/red] {e}")
         raise typer.Exit(2) from None

@@ -263,7 +263,9 @@ def regime_accuracy(checkpoints: dict[str, dict[str, Any]]) -> dict[str, dict[st
     return {t: {r: float(np.mean(v)) for r, v in d.items()} for t, d in out.items()}
 
 
-def plot_regimes(checkpoints: dict[str, dict[str, Any]], png: str | Path) -> Path:
+def plot_regimes(
+    checkpoints: dict[str, dict[str, Any]], png: str | Path, title: str = "DQN validation accuracy by training regime"
+) -> Path:
     """Fig. 9B-style bars: validation accuracy per template, within vs all vs across."""
     import matplotlib
 
@@ -281,7 +283,7 @@ def plot_regimes(checkpoints: dict[str, dict[str, Any]], png: str | Path) -> Pat
         vals = [acc[t].get(r, np.nan) for t in tpls]
         ax.bar(np.arange(len(tpls)) + (j - 1) * w, vals, w, label=r)
     ax.set_xticks(np.arange(len(tpls)), tpls)
-    ax.set(ylim=(0, 1), ylabel="validation accuracy", title="DQN validation accuracy by training regime")
+    ax.set(ylim=(0, 1), ylabel="validation accuracy", title=title)
     ax.legend(fontsize=8)
     fig.tight_layout()
     png = Path(png)
