@@ -150,3 +150,33 @@ def test_fig9b_groups_models_by_training_regime(tmp_path):
     assert plot_regimes(ck, tmp_path / "b.png").stat().st_size > 1000
     with pytest.raises(AgentError, match="no checkpoint has validation"):
         plot_regimes({"x": {"templates": ["Basic"]}}, tmp_path / "c.png")
+
+
+def test_updating_moves_the_policy_towards_rewarded_placements(levels):
+    from virtualtools.agents.dqn import policy, reinforce
+
+    inp = level_input(levels[0])
+    torch.manual_seed(0)
+    net = QNet()
+    p_t, p_c = policy(net, inp, 0.1)
+    assert np.isclose(p_t.sum(), 1) and np.allclose(p_c.sum(axis=1), 1)
+    assert (p_c[~inp.legal] == 0).all()  # illegal cells are never drawn
+    t = int(np.argmax(p_t))
+    c = int(np.flatnonzero(inp.legal[t])[0])
+    for r, sign in ((-1.0, -1), (1.0, 1)):
+        n = QNet()
+        n.load_state_dict(net.state_dict())
+        reinforce(n, torch.optim.SGD(n.parameters(), lr=0.01), inp, t, c, r, 0.1)
+        q_t, q_c = policy(n, inp, 0.1)
+        assert np.sign(q_t[t] * q_c[t, c] - p_t[t] * p_c[t, c]) == sign
+
+
+def test_a_run_learns_on_a_copy(levels):
+    from virtualtools.agents.base import play
+
+    agent = DQNAgent.from_config({})  # the bundled checkpoint
+    before = {k: v.clone() for k, v in agent.net.state_dict().items()}
+    attempts = play(agent, levels[0], seed=5, max_attempts=3)
+    assert 1 <= len(attempts) <= 3
+    assert all(torch.equal(before[k], v) for k, v in agent.net.state_dict().items())
+    assert play(DQNAgent.from_config({}), levels[0], seed=5, max_attempts=3) == attempts

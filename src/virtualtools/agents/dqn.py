@@ -229,12 +229,6 @@ class DQNConfig:
         return asdict(self)
 
 
-def _softmax(z: np.ndarray) -> np.ndarray:
-    z = z - z.max()
-    e = np.exp(z)
-    return e / e.sum()
-
-
 class DQNAgent:
     """DQN + Updating: the trained network as a prior, updated by policy gradient as it plays."""
 
@@ -270,24 +264,40 @@ class DQNAgent:
         inp = _cached_input(env.level)
         net = copy.deepcopy(self.net)  # each run learns on its own copy
         opt = torch.optim.SGD(net.parameters(), lr=cfg.learning_rate)
-        screen, tools = inp.tensors()
         while not env.done:
-            q_tool, q_pos = net(screen, tools)
-            qt = q_tool[0].detach().double().numpy()
-            qp = q_pos[0].detach().double().numpy()
-            ok = inp.legal.any(axis=1)
-            p_tool = _softmax(np.where(ok, qt / cfg.temperature, -np.inf))
+            with torch.no_grad():
+                p_tool, p_cells = policy(net, inp, cfg.temperature)
             t = int(rng.choice(N_TOOLS, p=p_tool))
-            p_cell = _softmax(np.where(inp.legal[t], qp / cfg.temperature, -np.inf))
-            c = int(rng.choice(len(p_cell), p=p_cell))
+            c = int(rng.choice(p_cells.shape[1], p=p_cells[t]))
             out, r = env.act(*inp.action(t, c))
             if out.success or env.done or not cfg.update:
                 continue
-            # REINFORCE on the placement just observed (note 5).
-            mask = torch.from_numpy(inp.legal[t])
-            log_pt = torch.log_softmax(q_tool[0].masked_fill(~torch.from_numpy(ok), -1e9) / cfg.temperature, 0)[t]
-            log_pc = torch.log_softmax(q_pos[0].masked_fill(~mask, -1e9) / cfg.temperature, 0)[c]
-            loss = -float(r) * (log_pt + log_pc)
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
+            reinforce(net, opt, inp, t, c, r, cfg.temperature)
+
+
+def _log_policy(net: QNet, inp: LevelInput, temperature: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """log pi(tool) (3,) and log pi(cell | tool) (3, cells), over legal choices only (note 5)."""
+    q_tool, q_pos = net(*inp.tensors())
+    legal = torch.from_numpy(inp.legal)
+    log_t = torch.log_softmax(q_tool[0].masked_fill(~legal.any(dim=1), -1e9) / temperature, 0)
+    log_c = torch.log_softmax(q_pos[0].expand(N_TOOLS, -1).masked_fill(~legal, -1e9) / temperature, 1)
+    return log_t, log_c
+
+
+def policy(net: QNet, inp: LevelInput, temperature: float) -> tuple[np.ndarray, np.ndarray]:
+    """The DQN's policy on a level: P(tool) (3,) and P(cell | tool) (3, cells), in float64."""
+    log_t, log_c = _log_policy(net, inp, temperature)
+    p_t = np.exp(log_t.detach().double().numpy())
+    p_c = np.exp(log_c.detach().double().numpy())
+    return p_t / p_t.sum(), p_c / p_c.sum(axis=1, keepdims=True)
+
+
+def reinforce(
+    net: QNet, opt: torch.optim.Optimizer, inp: LevelInput, tool: int, cell: int, r: float, temperature: float
+) -> None:
+    """One policy-gradient step, loss -r log pi(tool, cell) (note 5)."""
+    log_t, log_c = _log_policy(net, inp, temperature)
+    loss = -float(r) * (log_t[tool] + log_c[tool, cell])
+    opt.zero_grad()
+    loss.backward()
+    opt.step()
