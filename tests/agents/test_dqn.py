@@ -180,3 +180,22 @@ def test_a_run_learns_on_a_copy(levels):
     assert 1 <= len(attempts) <= 3
     assert all(torch.equal(before[k], v) for k, v in agent.net.state_dict().items())
     assert play(DQNAgent.from_config({}), levels[0], seed=5, max_attempts=3) == attempts
+
+
+@pytest.mark.slow
+def test_train_dqn_command_writes_the_model_logs_and_plot(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "VIRTUALTOOLS_CACHE_DIR": str(tmp_path / "cache")}
+    out = tmp_path / "m.pt"
+    cmd = [sys.executable, "-m", "virtualtools.cli", "train-dqn", "--out", str(out), "--templates", "Basic"]
+    small = ["--train-levels", "1", "--val-levels", "1", "--val-start", "1", "--steps", "40", "--epoch", "20"]
+    r = subprocess.run(cmd + small + ["--checkpoint-every", "20"], env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    for name in ("m.pt", "m.step20.pt", "m.log.csv", "m.val.csv", "m.png"):
+        assert (tmp_path / name).exists(), name
+    assert load_checkpoint(out)[1]["templates"] == ["Basic"]
+    r = subprocess.run(cmd + small + ["--device", "tpu"], env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "--device is cpu, cuda" in r.stderr

@@ -121,17 +121,26 @@ def train_dqn_cmd(
     checkpoint_every: Annotated[int, typer.Option(min=1, help="Steps between checkpoints (and validations)")] = 10_000,
     seed: Annotated[int, typer.Option(min=0, help="Seed of the network, the schedule and the replay")] = 0,
     threads: Annotated[int, typer.Option(min=1, help="Torch CPU threads")] = 1,
+    device: Annotated[
+        str, typer.Option(help="Where the network runs: cpu, cuda or auto (cuda when there is one)")
+    ] = "cpu",
     label: Annotated[
         str | None, typer.Option(help="What the checkpoint is, stored in it (e.g. 'brief CPU training')")
     ] = None,
 ) -> None:
     """Train S3's DQN on generated levels; writes OUT, checkpoints, the logs and a Fig. 9-style plot."""
     try:
-        import torch
-
+        from . import dqn  # first: without torch this raises the error that says how to install it
         from .dqn_train import TrainConfig, generated_levels, plot_training, train
 
+        torch = dqn.torch
         torch.set_num_threads(threads)
+        if device == "auto":
+            device = "cuda" if torch.cuda.is_available() else "cpu"
+        elif device not in ("cpu", "cuda") and not device.startswith("cuda:"):
+            raise dqn.AgentError(f"--device is cpu, cuda, cuda:N or auto, got {device!r}")
+        elif device != "cpu" and not torch.cuda.is_available():
+            raise dqn.AgentError(f"--device {device}: torch sees no CUDA device here")
         names = [t.strip() for t in templates.split(",") if t.strip()]
         cfg = TrainConfig(
             steps=steps,
@@ -162,7 +171,7 @@ def train_dqn_cmd(
                 bar.update(task, completed=step, note=note)
 
             info = {"label": label or f"vtools train-dqn: {steps} steps, {train_levels} training levels per template"}
-            res = train(tr, va, cfg, out, info=info, progress=progress)
+            res = train(tr, va, cfg, out, info=info, progress=progress, device=device)
         png = plot_training(res["log"], res["val"], out.with_suffix(".png"))
     except VirtualToolsError as e:
         console.print(f"[red]error:[/red] {e}")

@@ -173,7 +173,8 @@ def save_checkpoint(path: str | Path, net: QNet, info: dict[str, Any]) -> None:
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_suffix(p.suffix + ".tmp")
-    torch.save({"format": 1, "grid": net.grid, "state_dict": net.state_dict(), "info": info}, tmp)
+    weights = {k: v.detach().cpu() for k, v in net.state_dict().items()}  # loadable without a GPU
+    torch.save({"format": 1, "grid": net.grid, "state_dict": weights, "info": info}, tmp)
     tmp.replace(p)
 
 

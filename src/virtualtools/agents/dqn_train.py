@@ -78,14 +78,27 @@ def template_of(level: Level) -> str:
     return str(level.meta.get("generator") or (level.name or "?").split("_")[0])
 
 
+def _on(net: QNet, tensors: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, ...]:
+    """``tensors`` on the device of ``net``'s weights."""
+    dev = next(net.parameters()).device
+    return tuple(x.to(dev) for x in tensors)
+
+
 def batch_loss(net: QNet, inputs: list, rows: np.ndarray) -> torch.Tensor:
     """Mean squared error of both heads against the observed rewards of replay ``rows``
     ((level index, tool, cell, reward) each): the tool head's value of the tool used and the
     position head's value of the cell used both regress to the reward (dqn.py, note 4)."""
-    idx, tools, cells = rows[:, 0].astype(int), rows[:, 1].astype(int), rows[:, 2].astype(int)
-    target = torch.from_numpy(rows[:, 3]).float()
-    qt, qp = net(*to_tensors([inputs[i] for i in idx]))
-    ar = torch.arange(len(rows))
+    idx = rows[:, 0].astype(int)
+    tools, cells, target = _on(
+        net,
+        (
+            torch.from_numpy(rows[:, 1].astype(np.int64)),
+            torch.from_numpy(rows[:, 2].astype(np.int64)),
+            torch.from_numpy(rows[:, 3]).float(),
+        ),
+    )
+    qt, qp = net(*_on(net, to_tensors([inputs[i] for i in idx])))
+    ar = torch.arange(len(rows), device=qt.device)
     return 0.5 * (((qt[ar, tools] - target) ** 2).mean() + ((qp[ar, cells] - target) ** 2).mean())
 
 
@@ -96,8 +109,8 @@ def validate(net: QNet, inputs: list, batch: int = 64) -> dict[str, float]:
     with torch.no_grad():
         for i in range(0, len(inputs), batch):
             chunk = inputs[i : i + batch]
-            qt, qp = net(*to_tensors(chunk))
-            for inp, a, b in zip(chunk, qt.numpy(), qp.numpy()):
+            qt, qp = net(*_on(net, to_tensors(chunk)))
+            for inp, a, b in zip(chunk, qt.cpu().numpy(), qp.cpu().numpy()):
                 out = simulate(inp.level, *inp.action(*greedy(a, b, inp.legal)))
                 wins.setdefault(template_of(inp.level), []).append(bool(out.success))
     net.train()
@@ -114,15 +127,17 @@ def train(
     *,
     info: dict[str, Any] | None = None,
     progress: Callable[[int, dict[str, float]], None] | None = None,
+    device: str = "cpu",
 ) -> dict[str, Any]:
     """Train a :class:`QNet` from scratch (seeded). Returns the network, the training inputs,
-    the replay rows, the last epoch's record, the per-step losses and the log files."""
+    the replay rows, the last epoch's record, the per-step losses and the log files.
+    ``device`` ("cpu", "cuda") holds the network; the physics always runs on the CPU."""
     if not train_levels:
         raise AgentError("no training levels")
     out = Path(out)
     torch.manual_seed(cfg.seed)
     rng = np.random.default_rng(cfg.seed)
-    net = QNet()
+    net = QNet().to(device)
     opt = torch.optim.RMSprop(net.parameters(), lr=cfg.lr)
     tr = [level_input(lv) for lv in train_levels]
     va = [level_input(lv) for lv in val_levels]
@@ -160,8 +175,8 @@ def train(
                 t, c = random_action(inp.legal, rng)
             else:
                 with torch.no_grad():
-                    qt, qp = net(*inp.tensors())
-                t, c = greedy(qt[0].numpy(), qp[0].numpy(), inp.legal)
+                    qt, qp = net(*_on(net, inp.tensors()))
+                t, c = greedy(qt[0].cpu().numpy(), qp[0].cpu().numpy(), inp.legal)
             o = simulate(inp.level, *inp.action(t, c))
             r = float(reward(inp.level, o))
             buf[n_buf % cfg.buffer] = (k, t, c, r)
