@@ -27,6 +27,7 @@ each a 2-layer MLP with 100 hidden units. Images are the environments' rasters
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 import numbers
 from dataclasses import asdict, dataclass, fields
@@ -240,7 +241,15 @@ class DQNAgent:
             stamp = path.stat().st_mtime_ns
         except OSError:
             raise AgentError(f"{path}: no such DQN checkpoint (train one with vtools train-dqn)") from None
+        self.path = path
         self.net, self.info = _loaded(str(path), stamp)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The settings and which checkpoint (path and SHA-256), for a sweep's record."""
+        digest = hashlib.sha256(self.path.read_bytes()).hexdigest()
+        # The path as given (never this machine's absolute path of the bundled file).
+        model = self.config.model or f"bundled:{BUNDLED.name}"
+        return self.config.to_dict() | {"model": model, "model_sha256": digest}
 
     @classmethod
     def from_config(cls, d: dict[str, Any], source: str = "config") -> DQNAgent:

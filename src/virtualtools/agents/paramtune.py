@@ -108,11 +108,14 @@ TUNE_FIELDS = {f.name for f in fields(TuneConfig)}
 
 
 def split_config(d: dict[str, Any], source: str = "config") -> tuple[SSUPConfig, TuneConfig]:
-    """A flat table of parameters as (SSUP's, the inference's); unknown keys are refused."""
+    """A flat table of parameters as (SSUP's, the inference's); unknown keys are refused. The
+    SSUP parameters not given are the fitted ones (``SSUPConfig.fitted()``)."""
     tune = {k: v for k, v in d.items() if k in TUNE_FIELDS}
     if isinstance(tune.get("properties"), list):
         tune["properties"] = tuple(tune["properties"])
-    base = SSUPConfig.from_dict({k: v for k, v in d.items() if k not in TUNE_FIELDS}, source)
+    # SSUP's parameters not given keep their fitted values, as for the other agents.
+    given = {k: v for k, v in d.items() if k not in TUNE_FIELDS}
+    base = SSUPConfig.from_dict(SSUPConfig.fitted().to_dict() | given, source)
     return base, TuneConfig(**tune)
 
 
@@ -291,10 +294,14 @@ class ParamTune:
     psi is refit by :func:`infer` after every failed placement."""
 
     def __init__(self, config: SSUPConfig | None = None, tune: TuneConfig | None = None, executor: Any = None):
-        self.config = variant("prior_sim", config)
+        self.config = variant("prior_sim", config)  # None: the fitted parameters
         self.tune = tune or TuneConfig()
         self.executor = executor
         self.history: list[Posterior] = []  # the last run's inferences, in order
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every parameter the agent runs with: SSUP's and the inference's."""
+        return self.config.to_dict() | self.tune.to_dict()
 
     def play(self, env: Environment, rng: np.random.Generator) -> None:
         level, cfg = env.level, self.config

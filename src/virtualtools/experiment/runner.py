@@ -78,6 +78,11 @@ def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "c
     return SSUP(variant(name, SSUPConfig.from_dict(SSUPConfig.fitted().to_dict() | dict(config or {}), source)))
 
 
+def resolved(agent: Any) -> dict[str, Any]:
+    """Every parameter an agent runs with (its ``to_dict``, else its config's)."""
+    return agent.to_dict() if hasattr(agent, "to_dict") else agent.config.to_dict()
+
+
 def load_config(path: str | Path) -> dict[str, Any]:
     """A parameter file: JSON or TOML, a flat table of SSUP parameters."""
     p = Path(path)
@@ -191,7 +196,7 @@ def run_sweep(
     meta = {
         "agent": agent,
         "config": dict(config or {}),
-        "resolved": make_agent(agent, config).config.to_dict() if agent != "guessing" else {},
+        "resolved": resolved(make_agent(agent, config)) if agent != "guessing" else {},
         "seed": int(seed),
         "attempts": int(attempts),
         "engine": engine_version(),
