@@ -199,3 +199,19 @@ def test_train_dqn_command_writes_the_model_logs_and_plot(tmp_path):
     assert load_checkpoint(out)[1]["templates"] == ["Basic"]
     r = subprocess.run(cmd + small + ["--device", "tpu"], env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--device is cpu, cuda" in r.stderr
+
+
+@pytest.mark.slow
+def test_training_continues_from_a_checkpoint(tiny, levels, tmp_path):
+    import shutil
+
+    out, cfg, res = tiny
+    for src in (out, res["log"], res["val"]):
+        shutil.copy(src, tmp_path / src.name)
+    more = TrainConfig(steps=360, eps_steps=200, epoch=30, checkpoint_every=1000, buffer=1000, seed=3)
+    again = train(levels, levels[:1], more, tmp_path / out.name, init=tmp_path / out.name)
+    assert len(again["replay"]) == 60  # steps 301..360
+    assert list(pd.read_csv(again["log"])["step"]) == [100, 200, 300, 330, 360]
+    assert load_checkpoint(tmp_path / out.name)[1]["steps_done"] == 360
+    with pytest.raises(AgentError, match="already trained for 360 steps"):
+        train(levels, levels[:1], more, tmp_path / "x.pt", init=tmp_path / out.name)

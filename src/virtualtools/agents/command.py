@@ -121,6 +121,9 @@ def train_dqn_cmd(
     checkpoint_every: Annotated[int, typer.Option(min=1, help="Steps between checkpoints (and validations)")] = 10_000,
     seed: Annotated[int, typer.Option(min=0, help="Seed of the network, the schedule and the replay")] = 0,
     threads: Annotated[int, typer.Option(min=1, help="Torch CPU threads")] = 1,
+    init: Annotated[
+        Path | None, typer.Option(help="Continue from a checkpoint of this training (e.g. OUT's model.stepN.pt)")
+    ] = None,
     device: Annotated[
         str, typer.Option(help="Where the network runs: cpu, cuda or auto (cuda when there is one)")
     ] = "cpu",
@@ -171,7 +174,7 @@ def train_dqn_cmd(
                 bar.update(task, completed=step, note=note)
 
             info = {"label": label or f"vtools train-dqn: {steps} steps, {train_levels} training levels per template"}
-            res = train(tr, va, cfg, out, info=info, progress=progress, device=device)
+            res = train(tr, va, cfg, out, info=info, progress=progress, device=device, init=init)
         png = plot_training(res["log"], res["val"], out.with_suffix(".png"))
     except VirtualToolsError as e:
         console.print(f"[red]error:[/red] {e}")

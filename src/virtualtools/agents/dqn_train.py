@@ -26,7 +26,7 @@ import torch
 
 from ..world import Level, reward, simulate
 from .base import AgentError
-from .dqn import QNet, greedy, level_input, random_action, save_checkpoint, to_tensors
+from .dqn import QNet, greedy, level_input, load_checkpoint, random_action, save_checkpoint, to_tensors
 
 PAPER_TEMPLATES = ("Basic", "Catapult", "Shafts", "Table", "Towers")  # S3.2
 
@@ -128,16 +128,27 @@ def train(
     info: dict[str, Any] | None = None,
     progress: Callable[[int, dict[str, float]], None] | None = None,
     device: str = "cpu",
+    init: str | Path | None = None,
 ) -> dict[str, Any]:
     """Train a :class:`QNet` from scratch (seeded). Returns the network, the training inputs,
     the replay rows, the last epoch's record, the per-step losses and the log files.
-    ``device`` ("cpu", "cuda") holds the network; the physics always runs on the CPU."""
+    ``device`` ("cpu", "cuda") holds the network; the physics always runs on the CPU.
+    ``init``: continue from a checkpoint of this training (its weights and step count; the
+    epsilon schedule goes on from there, the optimiser and the replay buffer start afresh,
+    and the logs are appended to)."""
     if not train_levels:
         raise AgentError("no training levels")
     out = Path(out)
     torch.manual_seed(cfg.seed)
-    rng = np.random.default_rng(cfg.seed)
-    net = QNet().to(device)
+    net, start = QNet(), 1
+    if init is not None:
+        net, done = load_checkpoint(init)
+        start = int(done.get("steps_done", 0)) + 1
+        if start > cfg.steps:
+            raise AgentError(f"{init}: already trained for {start - 1} steps; ask for more than {cfg.steps}")
+    net = net.to(device)
+    # A resumed run draws a stream of its own; a fresh one the seed's.
+    rng = np.random.default_rng(cfg.seed if start == 1 else [cfg.seed, start])
     opt = torch.optim.RMSprop(net.parameters(), lr=cfg.lr)
     tr = [level_input(lv) for lv in train_levels]
     va = [level_input(lv) for lv in val_levels]
@@ -149,10 +160,12 @@ def train(
     log_path, val_path = Path(f"{stem}.log.csv"), Path(f"{stem}.val.csv")
     log_cols = ["epoch", "step", "epsilon", "loss", "reward_all", *[f"reward_{t}" for t in names], "seconds"]
     val_cols = ["step", "all", *sorted({template_of(i.level) for i in va})]
-    log_f, val_f = open(log_path, "w", newline=""), open(val_path, "w", newline="")
+    mode = "a" if init is not None and log_path.exists() and val_path.exists() else "w"
+    log_f, val_f = open(log_path, mode, newline=""), open(val_path, mode, newline="")
     log_w, val_w = csv.writer(log_f), csv.writer(val_f)
-    log_w.writerow(log_cols)
-    val_w.writerow(val_cols)
+    if mode == "w":
+        log_w.writerow(log_cols)
+        val_w.writerow(val_cols)
     ep_rewards: dict[str, list[float]] = {t: [] for t in names}
     ep_losses: list[float] = []
     losses: list[float] = []
@@ -168,7 +181,7 @@ def train(
         save_checkpoint(path, net, {**base, "steps_done": step, "validation": acc})
 
     try:
-        for step in range(1, cfg.steps + 1):
+        for step in range(start, cfg.steps + 1):
             k = int(rng.integers(len(tr)))
             inp = tr[k]
             if rng.random() < cfg.epsilon(step - 1):
