@@ -28,7 +28,12 @@ def run_cmd(
     runs: Annotated[int, typer.Option(min=1, help="Runs per level")] = 250,
     config: Annotated[
         Path | None,
-        typer.Option(help="Agent parameters (JSON or TOML): SSUP's; paramtune adds mh_*; dqn takes model=checkpoint"),
+        typer.Option(
+            help=(
+                "Agent parameters (JSON or TOML): SSUP's (fitted where absent); paramtune adds "
+                "TuneConfig's; dqn: model, temperature, learning_rate, update"
+            )
+        ),
     ] = None,
     seed: Annotated[int, typer.Option(min=0, help="The sweep's seed; each run's seed derives from it")] = 0,
     attempts: Annotated[int, typer.Option(min=1, help="Placements before a run counts as unsolved")] = MAX_ATTEMPTS,
