@@ -22,12 +22,18 @@ def _executor(name: str):
 
 
 def run_cmd(
-    agent: Annotated[str, typer.Option(help="ssup, prior_sim, prior_update, sim_update or guessing")],
+    agent: Annotated[str, typer.Option(help="ssup, prior_sim, prior_update, sim_update, paramtune, dqn or guessing")],
     levels: Annotated[list[Path], typer.Option("--levels", help="Level files or folders; repeat for several")],
     out: Annotated[Path, typer.Option(help="The run file to write (CSV, published model-file columns first)")],
     runs: Annotated[int, typer.Option(min=1, help="Runs per level")] = 250,
     config: Annotated[
-        Path | None, typer.Option(help="SSUP parameters (JSON or TOML); default values otherwise")
+        Path | None,
+        typer.Option(
+            help=(
+                "Agent parameters (JSON or TOML): SSUP's (fitted where absent); paramtune adds "
+                "TuneConfig's; dqn: model, temperature, learning_rate, update"
+            )
+        ),
     ] = None,
     seed: Annotated[int, typer.Option(min=0, help="The sweep's seed; each run's seed derives from it")] = 0,
     attempts: Annotated[int, typer.Option(min=1, help="Placements before a run counts as unsolved")] = MAX_ATTEMPTS,
@@ -101,6 +107,111 @@ def guessing_stats_cmd(
         close_shared()
 
 
+def train_dqn_cmd(
+    out: Annotated[Path, typer.Option(help="The checkpoint to write (model.pt); logs, checkpoints, plot beside it")],
+    templates: Annotated[
+        str, typer.Option(help="Comma-separated generator templates (default: the paper's five)")
+    ] = "Basic,Catapult,Shafts,Table,Towers",
+    val_templates: Annotated[
+        str | None, typer.Option(help="Templates to validate on (default: --templates); others give Fig. 9B's across")
+    ] = None,
+    train_levels: Annotated[int, typer.Option(min=1, help="Training levels per template: seeds 0..N-1")] = 900,
+    val_levels: Annotated[int, typer.Option(min=0, help="Validation levels per template")] = 100,
+    val_start: Annotated[int, typer.Option(min=0, help="First validation seed (the paper's split: 900)")] = 900,
+    steps: Annotated[int, typer.Option(min=1, help="Training instances (the paper: 150,000)")] = 150_000,
+    eps_steps: Annotated[
+        int | None, typer.Option(min=1, help="Steps of the linear epsilon schedule (2/3 of steps)")
+    ] = None,
+    epoch: Annotated[int, typer.Option(min=1, help="Instances per point of the training curve")] = 1000,
+    checkpoint_every: Annotated[int, typer.Option(min=1, help="Steps between checkpoints (and validations)")] = 10_000,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the network, the schedule and the replay")] = 0,
+    threads: Annotated[int, typer.Option(min=1, help="Torch CPU threads")] = 1,
+    init: Annotated[
+        Path | None, typer.Option(help="Continue from a checkpoint of this training (e.g. OUT's model.stepN.pt)")
+    ] = None,
+    device: Annotated[
+        str, typer.Option(help="Where the network runs: cpu, cuda or auto (cuda when there is one)")
+    ] = "cpu",
+    label: Annotated[
+        str | None, typer.Option(help="What the checkpoint is, stored in it (e.g. 'brief CPU training')")
+    ] = None,
+) -> None:
+    """Train S3's DQN on generated levels; writes OUT, checkpoints, the logs and a Fig. 9-style plot."""
+    try:
+        from . import dqn  # first: without torch this raises the error that says how to install it
+        from .dqn_train import TrainConfig, generated_levels, plot_training, train
+
+        torch = dqn.torch
+        torch.set_num_threads(threads)
+        if device == "auto":
+            device = "cuda" if torch.cuda.is_available() else "cpu"
+        elif device not in ("cpu", "cuda") and not device.startswith("cuda:"):
+            raise dqn.AgentError(f"--device is cpu, cuda, cuda:N or auto, got {device!r}")
+        elif device != "cpu" and not torch.cuda.is_available():
+            raise dqn.AgentError(f"--device {device}: torch sees no CUDA device here")
+        names = [t.strip() for t in templates.split(",") if t.strip()]
+        cfg = TrainConfig(
+            steps=steps,
+            eps_steps=eps_steps or max(1, 2 * steps // 3),
+            epoch=min(epoch, steps),
+            checkpoint_every=checkpoint_every,
+            seed=seed,
+        )
+        with Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("eta"),
+            TimeRemainingColumn(),
+            TextColumn("{task.fields[note]}"),
+            console=console,
+        ) as bar:
+            vnames = [t.strip() for t in (val_templates or templates).split(",") if t.strip()]
+            n_lv = len(names) * train_levels + len(vnames) * val_levels
+            gen = bar.add_task("levels", total=n_lv, note="generated or read from the cache")
+            tr = generated_levels(names, range(train_levels), lambda: bar.advance(gen))
+            va = generated_levels(vnames, range(val_start, val_start + val_levels), lambda: bar.advance(gen))
+            task = bar.add_task("train", total=steps, note="")
+
+            def progress(step: int, rec: dict) -> None:
+                note = f"reward {rec['reward_all']:+.3f} loss {rec['loss']:.3f} eps {rec['epsilon']:.2f}" if rec else ""
+                bar.update(task, completed=step, note=note)
+
+            info = {"label": label or f"vtools train-dqn: {steps} steps, {train_levels} training levels per template"}
+            res = train(tr, va, cfg, out, info=info, progress=progress, device=device, init=init)
+        png = plot_training(res["log"], res["val"], out.with_suffix(".png"))
+    except VirtualToolsError as e:
+        console.print(f"[red]error:[/red] {e}")
+        raise typer.Exit(2) from None
+    finally:
+        from ..world.executors import close_shared
+
+        close_shared()
+    console.print(f"wrote {out}, {res['log']}, {res['val']} and {png}")
+
+
+def plot_dqn_cmd(
+    checkpoints: Annotated[
+        list[Path], typer.Argument(help="Checkpoints of vtools train-dqn (one per training regime)")
+    ],
+    out: Annotated[Path, typer.Option(help="The PNG to write")],
+    title: Annotated[str, typer.Option(help="The figure's title")] = "DQN validation accuracy by training regime",
+) -> None:
+    """Fig. 9B: validation accuracy per template of models trained within, across and on all templates."""
+    try:
+        from .dqn import load_checkpoint
+        from .dqn_train import plot_regimes
+
+        png = plot_regimes({str(p): load_checkpoint(p)[1] for p in checkpoints}, out, title)
+    except VirtualToolsError as e:
+        console.print(f"[red]error:[/red] {e}")
+        raise typer.Exit(2) from None
+    console.print(f"wrote {png}")
+
+
 def register(app: typer.Typer) -> None:
     app.command("run")(run_cmd)
     app.command("guessing-stats")(guessing_stats_cmd)
+    app.command("train-dqn")(train_dqn_cmd)
+    app.command("plot-dqn")(plot_dqn_cmd)
