@@ -113,16 +113,19 @@ def test_y_is_clipped_to_the_world_and_moved_under_what_it_overlaps():
     ext = np.concatenate([np.asarray(p) for p in level.tools["obj1"]])[:, 1]
     lo, hi = prior._y_range("obj1")
     assert (lo, hi) == (3 - ext.min(), 600 - 3 - ext.max())
-    # A draw below the floor rests GAP px above it; one inside the shelf goes under the shelf.
-    pts, legal = prior._legalise("obj1", np.array([[100.0, -50.0], [300.0, 262.0], [100.0, 1000.0]]))
-    assert legal.all()
+    # A draw below the floor rests GAP px above it, one above the top GAP px below it; one in
+    # the (dynamic) ball goes GAP px under the highest legal y below it (under the shelf); one in
+    # the static shelf is drawn again.
+    draws = np.array([[100.0, -50.0], [300.0, 290.0], [100.0, 1000.0], [300.0, 262.0]])
+    pts, legal = prior._legalise("obj1", draws)
+    assert list(legal) == [True, True, True, False]
     assert pts[0, 1] == lo and pts[2, 1] == hi
     y = pts[1, 1]
     assert y < 250 + ext.min()  # under the shelf
     # GAP px below the highest legal y (the bisection finds that boundary within 0.2 px).
     under = [c.legal for c in check_many(level, [("obj1", (300.0, y + 3 - 0.01)), ("obj1", (300.0, y + 3.2))])]
     assert under == [True, False]
-    # Over a column with nothing legal below (inside a wall that reaches the floor) a draw is dropped.
+    # In the ball on a wall that reaches the floor, nothing legal lies below: the draw is dropped.
     walled = make_level(
         {
             "Wall": {
@@ -135,7 +138,7 @@ def test_y_is_clipped_to_the_world_and_moved_under_what_it_overlaps():
         },
         None,
     )
-    _, legal = ObjectPrior(walled, 20, 100)._legalise("obj1", np.array([[100.0, 200.0], [100.0, 450.0]]))
+    _, legal = ObjectPrior(walled, 20, 100)._legalise("obj1", np.array([[100.0, 315.0], [100.0, 450.0]]))
     assert list(legal) == [False, True]
     # A draw in a no-placement region is drawn again, not moved under it.
     blocked = make_level(

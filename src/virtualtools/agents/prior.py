@@ -7,16 +7,19 @@ falls outside the box. The tool is uniform (§3.1.1).
 
 "Truncated on each side by the legal lowest and highest positions" (S2.1) is read as the
 published runs show it. The y is clipped, not renormalised, to the tool's lowest and highest
-positions in the world (GAP px above the world's bottom, below its top); a draw that is then
-not legal for the tool is not drawn again but moved, at the same x, down to the highest legal y
-below it, GAP px under the object it overlapped; with nothing legal below, or when it lies in a
-no-placement region or a goal area instead, it is drawn again. The
-published Prior + Simulator runs put 189 of their 466 Bridge placements of obj1 at exactly
-y = 48 (its half-height 45 + 3: resting on the floor), 54 at y = 62 (3 px under the plank) and
-12 at y = 387 (3 px under the ball); Table_A's obj1 at 48 and 57 (under the table), obj3 at 23
-and 82. Such masses appear in every model with the object prior and in none with the uniform
-prior, and never on top of an object. The uniform prior keeps legal draws only. Draws are made
-in batches and checked with ``check_many``.
+positions in the world (GAP px above the world's bottom, below its top). A draw that then
+overlaps a dynamic object is not drawn again but moved, at the same x, down to the highest legal
+y below it, GAP px under that object. Any other illegal draw (overlapping a static object, in a
+no-placement region or a goal area, or with nothing legal below, or one that would be moved
+through a no-placement region) is drawn again. The published Prior + Simulator runs put 189 of
+their 466 Bridge placements of obj1 at exactly y = 48 (its half-height 45 + 3: on the floor),
+54 at y = 62 (3 px under the dynamic plank) and 12 at y = 387 (3 px under the ball); Table_A's
+obj1 at 48 and 57 (under the dynamic table), obj3 at 23 and 82; Prevention's at 357 (under the
+Blocker). There is no such mass under a static object (Unsupport's MidTable) or a no-placement
+region, nor on top of any object, nor in the uniform-prior ablation's runs.
+
+The uniform prior keeps legal draws only. Draws are made in batches and checked with
+``check_many``.
 """
 
 from __future__ import annotations
@@ -144,9 +147,10 @@ class ObjectPrior(_Prior):
         pts[:, 1] = np.clip(pts[:, 1], *self._y_range(tool))
         checks = check_many(self.level, [(tool, (x, y)) for x, y in pts])
         legal = np.array([c.legal for c in checks], bool)
-        # Only a draw that overlaps a solid object is moved; one in a no-placement region or a
-        # goal area is drawn again (the published Unsupport runs have no mass under its region).
-        bad = np.flatnonzero([c.reason is IllegalReason.OVERLAP for c in checks])
+        # Only a draw that overlaps a dynamic object is moved; one that overlaps a static object,
+        # a no-placement region or a goal area is drawn again (module docstring).
+        dynamic = set(self.names)
+        bad = np.flatnonzero([c.reason is IllegalReason.OVERLAP and c.blocker in dynamic for c in checks])
         if not len(bad):
             return pts, legal
         x, y = pts[bad, 0], pts[bad, 1]
@@ -158,6 +162,8 @@ class ObjectPrior(_Prior):
             if len(below):
                 near[i] = below[-1]
         has = np.isfinite(near)
+        # A draw is not moved into, out of or through a no-placement region.
+        has[has] = ~self._sweeps_block(tool, x[has], near[has], y[has])
         has[has] = self._legal(tool, np.column_stack([x[has], near[has]]))  # ... legal at x itself
         idx, x, lo, hi = bad[has], x[has], near[has], y[has]
         # ... then the boundary between it (legal) and the draw (illegal), by bisection.
@@ -170,6 +176,17 @@ class ObjectPrior(_Prior):
         pts[idx, 1] = np.where(ok, under, lo)
         legal[idx] = True
         return pts, legal
+
+    def _sweeps_block(self, tool: str, x: np.ndarray, y0: np.ndarray, y1: np.ndarray) -> np.ndarray:
+        """Whether the tool's bounding box, swept at x from y0 up to y1, meets a block's box."""
+        pts = np.concatenate([np.asarray(p, float) for p in self.level.tools[tool]])
+        (tx0, ty0), (tx1, ty1) = pts.min(axis=0), pts.max(axis=0)
+        hit = np.zeros(len(x), bool)
+        for block in self.level.blocks.values():
+            v = np.asarray(block.vertices, float)
+            (bx0, by0), (bx1, by1) = v.min(axis=0), v.max(axis=0)
+            hit |= (x + tx1 > bx0) & (x + tx0 < bx1) & (y1 + ty1 > by0) & (y0 + ty0 < by1)
+        return hit
 
     def _y_range(self, tool: str) -> tuple[float, float]:
         """The tool's lowest and highest placement y in the world, GAP px from its bottom and top."""
