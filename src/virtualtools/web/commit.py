@@ -112,8 +112,11 @@ class GroupCommitter:
         self.jobs += len(batch)
         self.last_commit = time.monotonic()
         results = []
-        for fut, result, exc in done:
+        for (job, _), (fut, result, exc) in zip(batch, done):
             if exc is None:
+                # Jobs that cache what they committed (store._EventJob) learn it only now.
+                if hasattr(job, "committed"):
+                    job.committed()
                 fut.set_result(result)
                 results.append(result)
             else:

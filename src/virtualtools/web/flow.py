@@ -142,6 +142,15 @@ def _move_on(db: DB, s: Session, a: Assignment | None, now: float) -> None:
         nxt.started_at = now
 
 
+def at_level(db: DB, s: Session) -> tuple[str | None, int, int]:
+    """(level, assignment position, legal placements so far) of the level the session is at,
+    or (None, -1, 0) outside the level stages (what the hot path caches, hot.py)."""
+    _, a = _current(db, s)
+    if a is None:
+        return None, -1, 0
+    return a.level, a.position, _attempts(db, a)
+
+
 def unsettled(db: DB, s: Session) -> bool:
     """Whether the session's current level has placements the server has not re-simulated yet."""
     _, a = _current(db, s)

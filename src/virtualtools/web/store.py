@@ -27,6 +27,7 @@ from .commit import GroupCommitter
 from .db import open_engine
 from .errors import Conflict, Forbidden, NotFound
 from .experiment import Experiment
+from .hot import Hot, HotCache, eligible, record
 from .models import Audit, Event, Participant, Placement, Session, Setting
 from .resim import Resimulator
 from .schemas import PAYLOADS, EventIn, StartRequest, parse
@@ -67,6 +68,7 @@ class Store:
         self.secret = secret or self._secret()
         self._rng = random.Random(seed)
         self.committer = GroupCommitter(self.tx, after_commit=self._after_commit)
+        self.hot = HotCache()
         self.resim = Resimulator(self)
 
     def _secret(self) -> str:
@@ -152,10 +154,12 @@ class Store:
         return s
 
     def session(self, db: DB, session_id: str, token: str | None, *, lock: bool = False) -> Session:
-        s = db.get(Session, session_id, with_for_update=lock)
+        # populate_existing: the hot path (hot.py) may have changed the row with Core since
+        # this transaction's ORM session last loaded it.
+        s = db.get(Session, session_id, with_for_update=lock, populate_existing=lock)
         if s is None:
             raise NotFound(f"no session {session_id!r}")
-        if token is None or not secrets.compare_digest(token, session_token(self.secret, session_id)):
+        if token is None or not secrets.compare_digest(token.encode(), session_token(self.secret, session_id).encode()):
             raise Forbidden(f"the session token does not belong to session {session_id!r}")
         return s
 
@@ -259,6 +263,7 @@ class Store:
                 for model in (Placement, Event):
                     db.execute(sa.delete(model).where(model.session_id == s.id))
                 flow.delete_session(db, s)
+                self.hot.drop(s.id)
             detail = {"pseudonym": pseudonym, "study_id": p.study_id, "events_deleted": n, "reason": reason[:500]}
             db.execute(sa.delete(Participant).where(Participant.id == p.id))
             db.add(Audit(time=self.clock(), action="delete_participant", detail=json.dumps(detail, sort_keys=True)))
@@ -279,6 +284,13 @@ class _EventJob:
 
     def __call__(self, db: DB) -> dict[str, Any] | object:
         store, ev = self.store, self.ev
+        self.after = None  # the session's Hot to cache once the transaction has committed
+        hot = store.hot.get(self.session_id)
+        if hot is not None and eligible(hot, self.token, ev, self.payload):
+            done = record(db.connection(), self.session_id, hot, ev, self.payload, self.digest, store.clock())
+            if done is not None:
+                ack, self.after = done
+                return ack
         s = store.session(db, self.session_id, self.token, lock=True)
         if ev.seq < s.next_seq:
             # Every seq below next_seq is stored: a replay, or a different event at a used seq.
@@ -301,4 +313,11 @@ class _EventJob:
         e.ack = json.dumps(ack, sort_keys=True)
         db.add(e)
         db.flush()
+        level, position, attempts = flow.at_level(db, s)
+        self.after = Hot(self.token, s.next_seq, s.status, level, position, attempts)
         return {**ack, "event_id": e.id}
+
+    def committed(self) -> None:
+        """Called by the group committer once the transaction that ran this job committed."""
+        if self.after is not None:
+            self.store.hot.put(self.session_id, self.after)
