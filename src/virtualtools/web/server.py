@@ -22,6 +22,7 @@ from ..world.bridge import bundle_path
 from . import export
 from .errors import Forbidden, NotFound, WebError
 from .experiment import Experiment
+from .fastroute import FastEvents
 from .schemas import CompleteRequest, EventIn, StartRequest, describe
 from .store import Store
 
@@ -85,6 +86,8 @@ def create_app(
 
     app = FastAPI(title="virtualtools experiment", version="1", docs_url=None, redoc_url=None, lifespan=lifespan)
     app.state.store = store
+    # Added first, so BodyLimit runs before it (outside it).
+    app.add_middleware(FastEvents, store=store)
     app.add_middleware(BodyLimit)
 
     @app.exception_handler(WebError)
@@ -133,7 +136,8 @@ def create_app(
     @app.post("/api/session/{session_id}/events")
     async def events(session_id: str, ev: EventIn, x_session_token: str | None = Header(default=None)):
         """Store one event; the acknowledgement comes after the commit (a placement's server
-        outcome is re-simulated after it: ``server_outcome: pending``)."""
+        outcome is re-simulated after it: ``server_outcome: pending``). Well-formed requests
+        are answered by fastroute.FastEvents before they get here, the same way."""
         # A JSONResponse as is: the busiest route skips the response model's encoding.
         return JSONResponse(await store.append_async(session_id, x_session_token, ev))
 
