@@ -23,6 +23,7 @@ LEVEL_STAGES = ("playground", "practice", "main")
 _ASSIGNMENT_AT = sa.select(Assignment).where(
     Assignment.session_id == sa.bindparam("sid"), Assignment.position == sa.bindparam("pos")
 )
+_INSERT_ASSIGNMENT = sa.insert(Assignment.__table__)
 _ATTEMPTS = (
     sa.select(sa.func.count())
     .select_from(Placement)
@@ -33,25 +34,32 @@ _ATTEMPTS = (
 
 
 def create_assignments(exp: Experiment, db: DB, s: Session, plan: list[dict[str, Any]]) -> None:
-    """One assignment per level in the plan, numbered in the order they are played."""
+    """One assignment per level in the plan, numbered in the order they are played (one
+    executemany: a plan has ~30 levels, and ORM objects for them cost more than the rest of
+    starting a session)."""
     pos = 0
+    rows = []
     for st in plan:
         if st["stage"] in LEVEL_STAGES:
             e = exp.entry(st["level"])
-            db.add(
-                Assignment(
-                    session_id=s.id,
-                    position=pos,
-                    stage=st["stage"],
-                    level=e.name,
-                    variant=e.variant,
-                    level_hash=e.hash,
-                    engine_version=exp.engine,
-                    solved=False,
-                )
+            rows.append(
+                {
+                    "session_id": s.id,
+                    "position": pos,
+                    "stage": st["stage"],
+                    "level": e.name,
+                    "variant": e.variant,
+                    "level_hash": e.hash,
+                    "engine_version": exp.engine,
+                    "started_at": None,
+                    "ended_at": None,
+                    "solved": False,
+                }
             )
             st["position"] = pos
             pos += 1
+    if rows:
+        db.execute(_INSERT_ASSIGNMENT, rows)
     s.plan = json.dumps(plan)
 
 
