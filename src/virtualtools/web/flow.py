@@ -145,18 +145,23 @@ def _move_on(db: DB, s: Session, a: Assignment | None, now: float) -> None:
         a.ended_at = now
     s.stage_index += 1
     s.stage_started_at = now
-    _, nxt = _current(db, s)
+    # What is changed is flushed with the rest of the batch at the commit (the lookup does not
+    # depend on it: _current goes by s.plan and s.stage_index).
+    with db.no_autoflush:
+        _, nxt = _current(db, s)
     if nxt is not None:
         nxt.started_at = now
 
 
 def at_level(db: DB, s: Session) -> tuple[str | None, int, int]:
     """(level, assignment position, legal placements so far) of the level the session is at,
-    or (None, -1, 0) outside the level stages (what the hot path caches, hot.py)."""
-    _, a = _current(db, s)
-    if a is None:
-        return None, -1, 0
-    return a.level, a.position, _attempts(db, a)
+    or (None, -1, 0) outside the level stages (what the hot path caches, hot.py). Placements
+    are inserted with Core, never pending in the ORM session, so nothing needs flushing first."""
+    with db.no_autoflush:
+        _, a = _current(db, s)
+        if a is None:
+            return None, -1, 0
+        return a.level, a.position, _attempts(db, a)
 
 
 def unsettled(db: DB, s: Session) -> bool:
@@ -170,21 +175,24 @@ def unsettled(db: DB, s: Session) -> bool:
     return db.scalar(q.limit(1)) is not None
 
 
-def apply(exp: Experiment, db: DB, s: Session, e: Event, payload: Any, now: float) -> dict[str, Any]:
+def apply(
+    exp: Experiment, db: DB, s: Session, e: Event, payload: Any, now: float
+) -> tuple[dict[str, Any], dict[str, Any] | None]:
     """Apply one (validated, not yet committed) event to the session; return what the
-    acknowledgement reports. Raises :class:`Conflict` for an event the flow does not expect
-    here, which then is not stored -- always before changing anything, because events are
+    acknowledgement reports, and for a placement or illegal click its ``placements`` row
+    (:func:`placement_row`; the caller inserts it after the event). Raises :class:`Conflict`
+    for an event the flow does not expect here, which then is not stored -- always before changing anything, because events are
     group-committed and a refused one must leave the transaction as it was (commit.py)."""
     t = e.type
     if t in CONTEXT_TYPES:
         if t == "context":
             s.context = e.payload
-        return {"accepted": True}
+        return {"accepted": True}, None
     if s.status != "active":
         raise Conflict(f"the session has ended ({s.status}); a {t!r} event is no longer accepted")
     if t == "withdraw":
         s.status = "withdrawn"
-        return {"accepted": True, "status": s.status}
+        return {"accepted": True, "status": s.status}, None
     st, a = _current(db, s)
     stage = st["stage"]
     if t == "consent":
@@ -193,33 +201,33 @@ def apply(exp: Experiment, db: DB, s: Session, e: Event, payload: Any, now: floa
             _move_on(db, s, None, now)
         else:
             s.status = "no_consent"
-        return {"accepted": True, "status": s.status}
+        return {"accepted": True, "status": s.status}, None
     if t == "instructions_done":
         _expect(stage, "instructions", t)
         _move_on(db, s, None, now)
-        return {"accepted": True}
+        return {"accepted": True}, None
     if t == "debrief_done":
         _expect(stage, "debrief", t)
         s.status = "completed"
-        return {"accepted": True, "status": s.status}
+        return {"accepted": True, "status": s.status}, None
     if a is None:
         raise Conflict(f"a {t!r} event needs a level, but the session is at the {stage!r} stage")
     if payload.level != a.level:
         raise Conflict(f"payload.level: the session is at level {a.level!r}, not {payload.level!r}")
     if t in ("placement", "illegal_click"):
-        return _placement(db, a, e, payload)
+        return _placement(db, a, e, payload)  # (result, row)
     if t == "advance":
         elapsed = now - s.stage_started_at
         ok, why = _advance_check(exp, a.stage, elapsed, _attempts(db, a), a.solved)
         if not ok:
-            return {"accepted": False, "reason": why}
+            return {"accepted": False, "reason": why}, None
         if a.stage == "practice" and not a.solved:
             s.status = "screened_out"
             a.ended_at = now
-            return {"accepted": True, "status": s.status}
+            return {"accepted": True, "status": s.status}, None
         _move_on(db, s, a, now)
-        return {"accepted": True}
-    return {"accepted": True}  # reset, success_seen: recorded in the log only
+        return {"accepted": True}, None
+    return {"accepted": True}, None  # reset, success_seen: recorded in the log only
 
 
 def _expect(stage: str, want: str, t: str) -> None:
@@ -227,7 +235,7 @@ def _expect(stage: str, want: str, t: str) -> None:
         raise Conflict(f"a {t!r} event belongs to the {want!r} stage; the session is at {stage!r}")
 
 
-def _placement(db: DB, a: Assignment, e: Event, p: Any) -> dict[str, Any]:
+def _placement(db: DB, a: Assignment, e: Event, p: Any) -> tuple[dict[str, Any], dict[str, Any]]:
     client_legal = e.type == "placement"
     if p.legal != client_legal:
         raise Conflict(
@@ -235,18 +243,28 @@ def _placement(db: DB, a: Assignment, e: Event, p: Any) -> dict[str, Any]:
         )
     # The server's outcome (server_legal, server_success, match) is filled in by the
     # re-simulation after the commit (resim.py); the level becomes solved then.
-    row = Placement(
-        event=e,
-        session_id=a.session_id,
-        position=a.position,
-        level=a.level,
-        attempt=_attempts(db, a) if client_legal else -1,
-        tool=p.tool,
-        x=p.x,
-        y=p.y,
-        client_ms=e.client_ms,
-        client_legal=client_legal,
-        client_success=p.success if client_legal else None,
-    )
-    db.add(row)
-    return {"accepted": True, "server_outcome": "pending"}
+    row = placement_row(a.session_id, a.position, a.level, _attempts(db, a), e.type, e.client_ms, p)
+    return {"accepted": True, "server_outcome": "pending"}, row
+
+
+def placement_row(
+    sid: str, position: int, level: str, attempts: int, type_: str, client_ms: int | None, p: Any
+) -> dict[str, Any]:
+    """The ``placements`` row of a placement or illegal click (its ``event_id`` to be added),
+    the server's outcome pending."""
+    legal = type_ == "placement"
+    return {
+        "session_id": sid,
+        "position": position,
+        "level": level,
+        "attempt": attempts if legal else -1,
+        "tool": p.tool,
+        "x": p.x,
+        "y": p.y,
+        "client_ms": client_ms,
+        "client_legal": legal,
+        "client_success": p.success if legal else None,
+        "server_legal": None,
+        "server_success": None,
+        "match": None,
+    }

@@ -30,6 +30,7 @@ from typing import Any
 
 import sqlalchemy as sa
 
+from .flow import placement_row
 from .models import Event, Placement, Session
 from .schemas import CONTEXT_TYPES
 
@@ -115,39 +116,41 @@ def record(conn: sa.Connection, sid: str, hot: Hot, ev: Any, payload: Any, diges
     ack: dict[str, Any] = {"seq": seq, "stored": True, "server_time": now, "accepted": True}
     if placement:
         ack["server_outcome"] = "pending"
+    row = None
+    attempts = hot.attempts
+    if placement:
+        row = placement_row(sid, hot.position, hot.level, attempts, ev.type, ev.client_ms, payload)
+        attempts += ev.type == "placement"
+    event_id = insert_event(conn, sid, seq, ev.type, ev.client_ms, now, body, digest, ack, row)
+    new = Hot(hot.token, seq + 1, hot.status, hot.level, hot.position, attempts)
+    return {**ack, "event_id": event_id}, new
+
+
+def insert_event(
+    conn: sa.Connection,
+    sid: str,
+    seq: int,
+    type_: str,
+    client_ms: int | None,
+    now: float,
+    body: str,
+    digest: str,
+    ack: dict[str, Any],
+    placement: dict[str, Any] | None,
+) -> int:
+    """INSERT the event (its ``ack`` stored without the event's own id, which a replay gets
+    added back) and, for a placement, its ``placements`` row; returns the event's id."""
     row = {
         "session_id": sid,
         "seq": seq,
-        "type": ev.type,
-        "client_ms": ev.client_ms,
+        "type": type_,
+        "client_ms": client_ms,
         "server_time": now,
         "payload": body,
         "digest": digest,
         "ack": json.dumps(ack, sort_keys=True),
     }
     event_id = conn.execute(_INSERT_EVENT, row).inserted_primary_key[0]
-    attempts = hot.attempts
-    if placement:
-        legal = ev.type == "placement"
-        conn.execute(
-            _INSERT_PLACEMENT,
-            {
-                "event_id": event_id,
-                "session_id": sid,
-                "position": hot.position,
-                "level": hot.level,
-                "attempt": attempts if legal else -1,
-                "tool": payload.tool,
-                "x": payload.x,
-                "y": payload.y,
-                "client_ms": ev.client_ms,
-                "client_legal": legal,
-                "client_success": payload.success if legal else None,
-                "server_legal": None,
-                "server_success": None,
-                "match": None,
-            },
-        )
-        attempts += legal
-    new = Hot(hot.token, seq + 1, hot.status, hot.level, hot.position, attempts)
-    return {**ack, "event_id": event_id}, new
+    if placement is not None:
+        conn.execute(_INSERT_PLACEMENT, {**placement, "event_id": event_id})
+    return event_id

@@ -27,7 +27,7 @@ from .commit import GroupCommitter
 from .db import open_engine
 from .errors import Conflict, Forbidden, NotFound
 from .experiment import Experiment
-from .hot import Hot, HotCache, eligible, record
+from .hot import Hot, HotCache, eligible, insert_event, record
 from .models import Audit, Event, Participant, Placement, Session, Setting
 from .resim import Resimulator
 from .schemas import PAYLOADS, EventIn, StartRequest, parse
@@ -154,9 +154,15 @@ class Store:
         return s
 
     def session(self, db: DB, session_id: str, token: str | None, *, lock: bool = False) -> Session:
-        # populate_existing: the hot path (hot.py) may have changed the row with Core since
-        # this transaction's ORM session last loaded it.
-        s = db.get(Session, session_id, with_for_update=lock, populate_existing=lock)
+        if session_id in db.info.get("hot", ()):
+            # The hot path (hot.py) changed the row with Core in this transaction: flush what
+            # the ORM holds, then load the row as it is now.
+            s = db.get(Session, session_id, with_for_update=lock, populate_existing=True)
+        else:
+            # Nothing else pending affects this row: a copy already loaded in this transaction
+            # keeps its (newer) values, and the batch's changes are flushed once, at the commit.
+            with db.no_autoflush:
+                s = db.get(Session, session_id, with_for_update=lock)
         if s is None:
             raise NotFound(f"no session {session_id!r}")
         if token is None or not secrets.compare_digest(token.encode(), session_token(self.secret, session_id).encode()):
@@ -289,6 +295,7 @@ class _EventJob:
         if hot is not None and eligible(hot, self.token, ev, self.payload):
             done = record(db.connection(), self.session_id, hot, ev, self.payload, self.digest, store.clock())
             if done is not None:
+                db.info.setdefault("hot", set()).add(self.session_id)
                 ack, self.after = done
                 return ack
         s = store.session(db, self.session_id, self.token, lock=True)
@@ -303,19 +310,18 @@ class _EventJob:
         if self.settle_first and flow.unsettled(db, s):
             return _UNSETTLED
         now = store.clock()
+        # Only what flow.apply reads; the row itself is inserted with Core below (no ORM
+        # flush per event: the session's and assignments' changes go in the commit's flush).
         e = Event(session_id=s.id, seq=ev.seq, type=ev.type, client_ms=ev.client_ms, server_time=now)
         e.payload = json.dumps(ev.payload, sort_keys=True)
-        e.digest = self.digest
-        result = flow.apply(store.experiment, db, s, e, self.payload, now)
+        result, placement = flow.apply(store.experiment, db, s, e, self.payload, now)
         s.next_seq = ev.seq + 1
         ack = {"seq": ev.seq, "stored": True, "server_time": now, **result}
-        # Stored without its own id (not known before the insert); a replay gets it added back.
-        e.ack = json.dumps(ack, sort_keys=True)
-        db.add(e)
-        db.flush()
+        conn = db.connection()
+        event_id = insert_event(conn, s.id, ev.seq, ev.type, ev.client_ms, now, e.payload, self.digest, ack, placement)
         level, position, attempts = flow.at_level(db, s)
         self.after = Hot(self.token, s.next_seq, s.status, level, position, attempts)
-        return {**ack, "event_id": e.id}
+        return {**ack, "event_id": event_id}
 
     def committed(self) -> None:
         """Called by the group committer once the transaction that ran this job committed."""
