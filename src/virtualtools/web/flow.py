@@ -181,8 +181,9 @@ def apply(
     """Apply one (validated, not yet committed) event to the session; return what the
     acknowledgement reports, and for a placement or illegal click its ``placements`` row
     (:func:`placement_row`; the caller inserts it after the event). Raises :class:`Conflict`
-    for an event the flow does not expect here, which then is not stored -- always before changing anything, because events are
-    group-committed and a refused one must leave the transaction as it was (commit.py)."""
+    for an event the flow does not expect here, which then is not stored -- always before
+    changing anything, because events are group-committed and a refused one must leave the
+    transaction as it was (commit.py)."""
     t = e.type
     if t in CONTEXT_TYPES:
         if t == "context":
