@@ -33,10 +33,10 @@ _ATTEMPTS = (
 )
 
 
-def create_assignments(exp: Experiment, db: DB, s: Session, plan: list[dict[str, Any]]) -> None:
+def create_assignments(exp: Experiment, db: DB, sid: str, plan: list[dict[str, Any]]) -> None:
     """One assignment per level in the plan, numbered in the order they are played (one
     executemany: a plan has ~30 levels, and ORM objects for them cost more than the rest of
-    starting a session)."""
+    starting a session). Numbers the plan's level stages (``position``) in place."""
     pos = 0
     rows = []
     for st in plan:
@@ -44,7 +44,7 @@ def create_assignments(exp: Experiment, db: DB, s: Session, plan: list[dict[str,
             e = exp.entry(st["level"])
             rows.append(
                 {
-                    "session_id": s.id,
+                    "session_id": sid,
                     "position": pos,
                     "stage": st["stage"],
                     "level": e.name,
@@ -59,8 +59,7 @@ def create_assignments(exp: Experiment, db: DB, s: Session, plan: list[dict[str,
             st["position"] = pos
             pos += 1
     if rows:
-        db.execute(_INSERT_ASSIGNMENT, rows)
-    s.plan = json.dumps(plan)
+        db.connection().execute(_INSERT_ASSIGNMENT, rows)
 
 
 def delete_session(db: DB, s: Session) -> None:

@@ -128,30 +128,42 @@ class Store:
         return db.scalar(q)
 
     def _create(self, db: DB, req: StartRequest) -> Session:
+        # Core statements: ORM objects for a participant, a session and ~30 assignments cost
+        # more than the rest of starting a session.
         now = self.clock()
-        p = Participant(
-            study_id=req.STUDY_ID, prolific_pid=req.PROLIFIC_PID, pseudonym=secrets.token_hex(8), created_at=now
-        )
-        db.add(p)
-        db.flush()
-        p.pseudonym = f"Subj_{p.id}"
+        conn = db.connection()
+        participant = {
+            "study_id": req.STUDY_ID,
+            "prolific_pid": req.PROLIFIC_PID,
+            "pseudonym": secrets.token_hex(8),
+            "created_at": now,
+        }
+        pid = conn.execute(_INSERT_PARTICIPANT, participant).inserted_primary_key[0]
+        conn.execute(_PSEUDONYM, {"p_id": pid, "p_name": f"Subj_{pid}"})
         plan = self.experiment.plan(random.Random(self._rng.getrandbits(64)))
-        s = Session(
-            id=secrets.token_hex(12),
-            participant_id=p.id,
-            prolific_session_id=req.SESSION_ID,
-            experiment=self.experiment.name,
-            created_at=now,
-            status="active",
-            plan=json.dumps(plan),
-            stage_index=0,
-            stage_started_at=now,
-            next_seq=0,
+        sid = secrets.token_hex(12)
+        # The session first (the assignments refer to it), its plan with the levels'
+        # positions that numbering the assignments adds.
+        conn.execute(
+            _INSERT_SESSION,
+            {
+                "id": sid,
+                "participant_id": pid,
+                "prolific_session_id": req.SESSION_ID,
+                "experiment": self.experiment.name,
+                "created_at": now,
+                "status": "active",
+                "plan": "[]",
+                "stage_index": 0,
+                "stage_started_at": now,
+                "next_seq": 0,
+                "completion_code": None,
+                "context": None,
+            },
         )
-        db.add(s)
-        db.flush()
-        flow.create_assignments(self.experiment, db, s, plan)
-        return s
+        flow.create_assignments(self.experiment, db, sid, plan)
+        conn.execute(_SET_PLAN, {"s_id": sid, "s_plan": json.dumps(plan)})
+        return db.get(Session, sid)
 
     def session(self, db: DB, session_id: str, token: str | None, *, lock: bool = False) -> Session:
         if session_id in db.info.get("hot", ()):
@@ -276,6 +288,18 @@ class Store:
             return detail
 
 
+_INSERT_PARTICIPANT = sa.insert(Participant.__table__)
+_PSEUDONYM = (
+    sa.update(Participant.__table__)
+    .where(Participant.__table__.c.id == sa.bindparam("p_id"))
+    .values(pseudonym=sa.bindparam("p_name"))
+)
+_INSERT_SESSION = sa.insert(Session.__table__)
+_SET_PLAN = (
+    sa.update(Session.__table__)
+    .where(Session.__table__.c.id == sa.bindparam("s_id"))
+    .values(plan=sa.bindparam("s_plan"))
+)
 _UNSETTLED = object()  # an advance met placements not yet re-simulated: settle them, then again
 
 
