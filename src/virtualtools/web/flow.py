@@ -36,30 +36,34 @@ _ATTEMPTS = (
 def create_assignments(exp: Experiment, db: DB, sid: str, plan: list[dict[str, Any]]) -> None:
     """One assignment per level in the plan, numbered in the order they are played (one
     executemany: a plan has ~30 levels, and ORM objects for them cost more than the rest of
-    starting a session). Numbers the plan's level stages (``position``) in place."""
-    pos = 0
-    rows = []
-    for st in plan:
-        if st["stage"] in LEVEL_STAGES:
-            e = exp.entry(st["level"])
-            rows.append(
-                {
-                    "session_id": sid,
-                    "position": pos,
-                    "stage": st["stage"],
-                    "level": e.name,
-                    "variant": e.variant,
-                    "level_hash": e.hash,
-                    "engine_version": exp.engine,
-                    "started_at": None,
-                    "ended_at": None,
-                    "solved": False,
-                }
-            )
-            st["position"] = pos
-            pos += 1
+    starting a session). The plan must have been numbered by :func:`number_levels`."""
+    rows = [
+        {
+            "session_id": sid,
+            "position": st["position"],
+            "stage": st["stage"],
+            "level": (e := exp.entry(st["level"])).name,
+            "variant": e.variant,
+            "level_hash": e.hash,
+            "engine_version": exp.engine,
+            "started_at": None,
+            "ended_at": None,
+            "solved": False,
+        }
+        for st in plan
+        if st["stage"] in LEVEL_STAGES
+    ]
     if rows:
         db.connection().execute(_INSERT_ASSIGNMENT, rows)
+
+
+def number_levels(plan: list[dict[str, Any]]) -> None:
+    """Give the plan's level stages their ``position`` (the order they are played), in place."""
+    pos = 0
+    for st in plan:
+        if st["stage"] in LEVEL_STAGES:
+            st["position"] = pos
+            pos += 1
 
 
 def delete_session(db: DB, s: Session) -> None:

@@ -142,28 +142,26 @@ class Store:
         conn.execute(_PSEUDONYM, {"p_id": pid, "p_name": f"Subj_{pid}"})
         plan = self.experiment.plan(random.Random(self._rng.getrandbits(64)))
         sid = secrets.token_hex(12)
-        # The session first (the assignments refer to it), its plan with the levels'
-        # positions that numbering the assignments adds.
-        conn.execute(
-            _INSERT_SESSION,
-            {
-                "id": sid,
-                "participant_id": pid,
-                "prolific_session_id": req.SESSION_ID,
-                "experiment": self.experiment.name,
-                "created_at": now,
-                "status": "active",
-                "plan": "[]",
-                "stage_index": 0,
-                "stage_started_at": now,
-                "next_seq": 0,
-                "completion_code": None,
-                "context": None,
-            },
-        )
+        flow.number_levels(plan)
+        row = {
+            "id": sid,
+            "participant_id": pid,
+            "prolific_session_id": req.SESSION_ID,
+            "experiment": self.experiment.name,
+            "created_at": now,
+            "status": "active",
+            "plan": json.dumps(plan),
+            "stage_index": 0,
+            "stage_started_at": now,
+            "next_seq": 0,
+            "completion_code": None,
+            "context": None,
+        }
+        conn.execute(_INSERT_SESSION, row)  # first: the assignments refer to it
         flow.create_assignments(self.experiment, db, sid, plan)
-        conn.execute(_SET_PLAN, {"s_id": sid, "s_plan": json.dumps(plan)})
-        return db.get(Session, sid)
+        # The row as inserted, for flow.state to read: a transient object, never added to
+        # this ORM session (so not written again), rather than loading it back.
+        return Session(**row)
 
     def session(self, db: DB, session_id: str, token: str | None, *, lock: bool = False) -> Session:
         if session_id in db.info.get("hot", ()):
@@ -295,11 +293,6 @@ _PSEUDONYM = (
     .values(pseudonym=sa.bindparam("p_name"))
 )
 _INSERT_SESSION = sa.insert(Session.__table__)
-_SET_PLAN = (
-    sa.update(Session.__table__)
-    .where(Session.__table__.c.id == sa.bindparam("s_id"))
-    .values(plan=sa.bindparam("s_plan"))
-)
 _UNSETTLED = object()  # an advance met placements not yet re-simulated: settle them, then again
 
 
