@@ -90,13 +90,16 @@ class GroupCommitter:
         try:
             with self._tx() as db:
                 for job, fut in batch:
+                    # The ORM's changes are flushed once, at the commit, so those pending now
+                    # may be the earlier jobs'; what this job adds to them is what counts.
+                    before = _pending(db)
                     try:
                         done.append((fut, job(db), None))
                     except WebError as e:
                         # A refusal: jobs raise these before changing anything (flow.apply's
                         # rule), so the others in the transaction are unaffected. The check
                         # below is the safety net: a refusal after a change fails the batch.
-                        if db.new or db.dirty or db.deleted:
+                        if _pending(db) != before:
                             raise _Partial(e) from e
                         done.append((fut, None, e))
         except Exception as e:  # noqa: BLE001 - the transaction failed and was rolled back
@@ -138,6 +141,12 @@ class GroupCommitter:
             self._commit([item])
             return
         fut.set_exception(e)
+
+
+def _pending(db) -> tuple[int, int, frozenset[int]]:
+    """The ORM changes not yet flushed: objects added, deleted, and which are modified (an
+    object modified again by a later job is not told apart; the rule is the jobs' own)."""
+    return len(db.new), len(db.deleted), frozenset(map(id, db.dirty))
 
 
 class _Partial(Exception):
