@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 import secrets
 from pathlib import Path
@@ -39,6 +40,11 @@ def serve(
     app = create_app(load_experiment(experiment), db, admin_token=token, resim_nice=NICE)
     if not admin_token:
         typer.echo(f"admin: http://{host}:{port}/admin?token={token}")
+    # What is loaded by now (modules, levels, the app) lives as long as the server: kept out
+    # of the garbage collector's full collections, which otherwise walk all of it and stall
+    # every request for a few hundred ms on a loaded machine.
+    gc.collect()
+    gc.freeze()
     uvicorn.run(app, host=host, port=port, log_level=os.environ.get("VTOOLS_LOG_LEVEL", "warning"))
 
 
