@@ -272,3 +272,36 @@ def test_the_migrations_build_exactly_the_models_schema(db_url):
             assert conn.execute(sa.text("select version_num from alembic_version")).scalar() == "0002"
     finally:
         engine.dispose()
+
+
+def test_two_servers_on_one_database_agree_on_every_session(db_url, quick_experiment):
+    # Each server keeps what placements need of a session in memory (store.hot); an event the
+    # other server stored meanwhile must make that copy count for nothing.
+    a = Store(db_url, quick_experiment, seed=3, clock=FakeClock())
+    b = Store(db_url, quick_experiment, seed=4, clock=FakeClock())
+    try:
+        pa = Participant(StoreTransport(a), "TWO")
+        pa.send("consent", {"agree": True, "version": "1"})
+        pa.send("instructions_done")
+        p = {"level": "Playground", "tool": "obj1", "x": 300.0, "y": 400.0, "legal": True, "success": False}
+        pa.send("placement", p, 100)  # seq 2, attempt 0; server a now holds the session in memory
+        # The participant's page reaches server b: seq 3 (attempt 1), then a withdrawal (seq 4).
+        tb = StoreTransport(b)
+        assert tb.event(pa.sid, pa.token, {"seq": 3, "type": "placement", "payload": p, "client_ms": 200})[0] == 200
+        assert tb.event(pa.sid, pa.token, {"seq": 4, "type": "withdraw", "payload": {}})[0] == 200
+        ta = StoreTransport(a)
+        # Server a: seq 3 is used (by a different event), seq 5 is a placement after the end.
+        status, body = ta.event(pa.sid, pa.token, {"seq": 3, "type": "heartbeat", "payload": {}})
+        assert status == 409 and "already used" in body["detail"]
+        status, body = ta.event(pa.sid, pa.token, {"seq": 5, "type": "placement", "payload": p, "client_ms": 300})
+        assert status == 409 and "ended" in body["detail"]
+        # A context event is still accepted, and a replay of b's event gets b's acknowledgement.
+        assert ta.event(pa.sid, pa.token, {"seq": 5, "type": "heartbeat", "payload": {}})[0] == 200
+        status, ack = ta.event(pa.sid, pa.token, {"seq": 3, "type": "placement", "payload": p, "client_ms": 200})
+        assert status == 200 and ack["seq"] == 3
+        q = "select e.seq, p.attempt from placements p join events e on e.id = p.event_id order by e.seq"
+        with a.tx() as db:
+            assert [tuple(r) for r in db.execute(sa.text(q))] == [(2, 0), (3, 1)]
+    finally:
+        a.close()
+        b.close()
