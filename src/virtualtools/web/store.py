@@ -109,7 +109,7 @@ class Store:
     def _start_job(self, req: StartRequest) -> Callable[[DB], dict[str, Any]]:
         def job(db: DB) -> dict[str, Any]:
             # Two first requests of the same participant in one batch: the second finds the
-            # first's session (autoflush); from two servers at once, the group committer
+            # first's session (inserted with Core, at once); from two servers at once, the group committer
             # retries the loser on the IntegrityError, and it resumes.
             s = self._find(db, req.STUDY_ID, req.PROLIFIC_PID)
             resumed = s is not None
