@@ -27,6 +27,7 @@ from .commit import GroupCommitter
 from .db import open_engine
 from .errors import Conflict, Forbidden, NotFound
 from .experiment import Experiment
+from .hot import Hot, HotCache, eligible, insert_event, record
 from .models import Audit, Event, Participant, Placement, Session, Setting
 from .resim import Resimulator
 from .schemas import PAYLOADS, EventIn, StartRequest, parse
@@ -67,6 +68,7 @@ class Store:
         self.secret = secret or self._secret()
         self._rng = random.Random(seed)
         self.committer = GroupCommitter(self.tx, after_commit=self._after_commit)
+        self.hot = HotCache()
         self.resim = Resimulator(self)
 
     def _secret(self) -> str:
@@ -107,7 +109,7 @@ class Store:
     def _start_job(self, req: StartRequest) -> Callable[[DB], dict[str, Any]]:
         def job(db: DB) -> dict[str, Any]:
             # Two first requests of the same participant in one batch: the second finds the
-            # first's session (autoflush); from two servers at once, the group committer
+            # first's session (inserted with Core, at once); from two servers at once, the group committer
             # retries the loser on the IntegrityError, and it resumes.
             s = self._find(db, req.STUDY_ID, req.PROLIFIC_PID)
             resumed = s is not None
@@ -126,36 +128,54 @@ class Store:
         return db.scalar(q)
 
     def _create(self, db: DB, req: StartRequest) -> Session:
+        # Core statements: ORM objects for a participant, a session and ~30 assignments cost
+        # more than the rest of starting a session.
         now = self.clock()
-        p = Participant(
-            study_id=req.STUDY_ID, prolific_pid=req.PROLIFIC_PID, pseudonym=secrets.token_hex(8), created_at=now
-        )
-        db.add(p)
-        db.flush()
-        p.pseudonym = f"Subj_{p.id}"
+        conn = db.connection()
+        participant = {
+            "study_id": req.STUDY_ID,
+            "prolific_pid": req.PROLIFIC_PID,
+            "pseudonym": secrets.token_hex(8),
+            "created_at": now,
+        }
+        pid = conn.execute(_INSERT_PARTICIPANT, participant).inserted_primary_key[0]
+        conn.execute(_PSEUDONYM, {"p_id": pid, "p_name": f"Subj_{pid}"})
         plan = self.experiment.plan(random.Random(self._rng.getrandbits(64)))
-        s = Session(
-            id=secrets.token_hex(12),
-            participant_id=p.id,
-            prolific_session_id=req.SESSION_ID,
-            experiment=self.experiment.name,
-            created_at=now,
-            status="active",
-            plan=json.dumps(plan),
-            stage_index=0,
-            stage_started_at=now,
-            next_seq=0,
-        )
-        db.add(s)
-        db.flush()
-        flow.create_assignments(self.experiment, db, s, plan)
-        return s
+        sid = secrets.token_hex(12)
+        flow.number_levels(plan)
+        row = {
+            "id": sid,
+            "participant_id": pid,
+            "prolific_session_id": req.SESSION_ID,
+            "experiment": self.experiment.name,
+            "created_at": now,
+            "status": "active",
+            "plan": json.dumps(plan),
+            "stage_index": 0,
+            "stage_started_at": now,
+            "next_seq": 0,
+            "completion_code": None,
+            "context": None,
+        }
+        conn.execute(_INSERT_SESSION, row)  # first: the assignments refer to it
+        flow.create_assignments(self.experiment, db, sid, plan)
+        # The row as inserted, for flow.state to read: a transient object, never added to
+        # this ORM session (so not written again), rather than loading it back.
+        return Session(**row)
 
     def session(self, db: DB, session_id: str, token: str | None, *, lock: bool = False) -> Session:
-        s = db.get(Session, session_id, with_for_update=lock)
+        if session_id in db.info.get("hot", ()):
+            # The hot path (hot.py) changed the row with Core in this transaction: flush what
+            # the ORM holds, then load the row as it is now.
+            s = db.get(Session, session_id, with_for_update=lock, populate_existing=True)
+        else:
+            # Nothing else pending affects this row: a copy already loaded in this transaction
+            # keeps its (newer) values, and the batch's changes are flushed once, at the commit.
+            with db.no_autoflush:
+                s = db.get(Session, session_id, with_for_update=lock)
         if s is None:
             raise NotFound(f"no session {session_id!r}")
-        if token is None or not secrets.compare_digest(token, session_token(self.secret, session_id)):
+        if token is None or not secrets.compare_digest(token.encode(), session_token(self.secret, session_id).encode()):
             raise Forbidden(f"the session token does not belong to session {session_id!r}")
         return s
 
@@ -259,12 +279,20 @@ class Store:
                 for model in (Placement, Event):
                     db.execute(sa.delete(model).where(model.session_id == s.id))
                 flow.delete_session(db, s)
+                self.hot.drop(s.id)
             detail = {"pseudonym": pseudonym, "study_id": p.study_id, "events_deleted": n, "reason": reason[:500]}
             db.execute(sa.delete(Participant).where(Participant.id == p.id))
             db.add(Audit(time=self.clock(), action="delete_participant", detail=json.dumps(detail, sort_keys=True)))
             return detail
 
 
+_INSERT_PARTICIPANT = sa.insert(Participant.__table__)
+_PSEUDONYM = (
+    sa.update(Participant.__table__)
+    .where(Participant.__table__.c.id == sa.bindparam("p_id"))
+    .values(pseudonym=sa.bindparam("p_name"))
+)
+_INSERT_SESSION = sa.insert(Session.__table__)
 _UNSETTLED = object()  # an advance met placements not yet re-simulated: settle them, then again
 
 
@@ -279,6 +307,14 @@ class _EventJob:
 
     def __call__(self, db: DB) -> dict[str, Any] | object:
         store, ev = self.store, self.ev
+        self.after = None  # the session's Hot to cache once the transaction has committed
+        hot = store.hot.get(self.session_id)
+        if hot is not None and eligible(hot, self.token, ev, self.payload):
+            done = record(db.connection(), self.session_id, hot, ev, self.payload, self.digest, store.clock())
+            if done is not None:
+                db.info.setdefault("hot", set()).add(self.session_id)
+                ack, self.after = done
+                return ack
         s = store.session(db, self.session_id, self.token, lock=True)
         if ev.seq < s.next_seq:
             # Every seq below next_seq is stored: a replay, or a different event at a used seq.
@@ -291,14 +327,20 @@ class _EventJob:
         if self.settle_first and flow.unsettled(db, s):
             return _UNSETTLED
         now = store.clock()
+        # Only what flow.apply reads; the row itself is inserted with Core below (no ORM
+        # flush per event: the session's and assignments' changes go in the commit's flush).
         e = Event(session_id=s.id, seq=ev.seq, type=ev.type, client_ms=ev.client_ms, server_time=now)
         e.payload = json.dumps(ev.payload, sort_keys=True)
-        e.digest = self.digest
-        result = flow.apply(store.experiment, db, s, e, self.payload, now)
+        result, placement = flow.apply(store.experiment, db, s, e, self.payload, now)
         s.next_seq = ev.seq + 1
         ack = {"seq": ev.seq, "stored": True, "server_time": now, **result}
-        # Stored without its own id (not known before the insert); a replay gets it added back.
-        e.ack = json.dumps(ack, sort_keys=True)
-        db.add(e)
-        db.flush()
-        return {**ack, "event_id": e.id}
+        conn = db.connection()
+        event_id = insert_event(conn, s.id, ev.seq, ev.type, ev.client_ms, now, e.payload, self.digest, ack, placement)
+        level, position, attempts = flow.at_level(db, s)
+        self.after = Hot(self.token, s.next_seq, s.status, level, position, attempts)
+        return {**ack, "event_id": event_id}
+
+    def committed(self) -> None:
+        """Called by the group committer once the transaction that ran this job committed."""
+        if self.after is not None:
+            self.store.hot.put(self.session_id, self.after)
