@@ -104,7 +104,8 @@ def baseline(
     kind: Annotated[
         str,
         typer.Argument(
-            help="random (exact, from the guessing rates), ranking (cache ranking), people (their own row), "
+            help="random (exact, from the guessing rates), ranking (cache ranking), sb3 (PPO over the ranking's "
+            "candidates; the ml extra), people (their own row), "
             "or an agent of vtools run (ssup, prior_sim, prior_update, sim_update, guessing)."
         ),
     ],
@@ -112,8 +113,14 @@ def baseline(
     levels: Annotated[Path | None, typer.Option("--levels", help=LEVELS_HELP)] = None,
     humans: Annotated[Path | None, typer.Option("--humans", help=HUMANS_HELP)] = None,
     out: Annotated[Path | None, typer.Option("--out", help="ranking and agents: write the attempt log here.")] = None,
-    per_tool: Annotated[int, typer.Option("--per-tool", min=1, help="ranking: candidates per tool slot.")] = 50,
-    seed: Annotated[int, typer.Option("--seed", min=0, help="ranking: the candidates' seed; agents: the runs'.")] = 0,
+    per_tool: Annotated[int, typer.Option("--per-tool", min=1, help="ranking, sb3: candidates per tool slot.")] = 50,
+    seed: Annotated[
+        int,
+        typer.Option(
+            "--seed", min=0, help="ranking, sb3: the candidates' seed (sb3: + fold for PPO); agents: the runs'."
+        ),
+    ] = 0,
+    steps: Annotated[int, typer.Option("--steps", min=1, help="sb3: PPO training steps per fold.")] = 20_000,
     runs: Annotated[int, typer.Option("--runs", min=1, help="agents: runs per fold and level.")] = 1,
     executor: Annotated[str, typer.Option(help="serial, pool, a number of processes, or ray")] = "serial",
     json_out: Annotated[Path | None, typer.Option("--json", help="Also write the scores to this JSON file.")] = None,
@@ -129,9 +136,9 @@ def baseline(
 
     name = _check_setup(setup)
     setups = load_setups()
-    if kind not in ("random", "ranking", "people", *AGENTS):
-        raise CliError(f"no baseline {kind!r}; the baselines are random, ranking, people and {', '.join(AGENTS)}")
-    if kind in ("ranking", *AGENTS) and out is None:
+    if kind not in ("random", "ranking", "sb3", "people", *AGENTS):
+        raise CliError(f"no baseline {kind!r}; the baselines are random, ranking, sb3, people and {', '.join(AGENTS)}")
+    if kind in ("ranking", "sb3", *AGENTS) and out is None:
         raise CliError(f"{kind} plays the levels and writes an attempt log: give --out FILE")
     if kind == "people" and humans is None:
         raise CliError("people's row needs --humans (FullGameSuccessData.csv)")
@@ -150,6 +157,11 @@ def baseline(
             if kind == "ranking":
                 log = ranking_log(setups, name, per_tool=per_tool, seed=seed, people_levels=levels, executor=ex,
                                   progress=lambda n: stderr.print(f"{n}: simulated"))  # fmt: skip
+            elif kind == "sb3":
+                from .sb3_agent import sb3_log
+
+                log = sb3_log(setups, name, per_tool=per_tool, seed=seed, steps=steps, people_levels=levels,
+                              executor=ex, progress=stderr.print)  # fmt: skip
             else:
                 log = agent_log(kind, setups, name, runs=runs, seed=seed, people_levels=levels, executor=ex)
             log.to_csv(out, index=False)
