@@ -16,7 +16,7 @@ ROWS = {
     "guessing": "guessing agent, sampled (5 runs per level and fold)",
     "ranking": "cache ranking (150 candidates)",
     "ssup": "SSUP (default parameters, 1 run per level and fold)",
-    "sb3": "Stable-Baselines3",
+    "sb3": "Stable-Baselines3 PPO over the 150 cache candidates",
     "people": "people (their counted placements)",
 }
 MAIN = ("auccess10", "auccess100", "solved10", "attempts", "sims_per_attempt")
