@@ -5,7 +5,8 @@ VPY     := $(VENV)/bin/python
 BUNDLE  := src/virtualtools/world/js/dist/vtcore.js
 STOCK   := src/virtualtools/world/js/dist/vtcore-stock.js
 # The ml extra (PyTorch, for the DQN agent; Stable-Baselines3, for its smoke test and leaderboard
-# row): about 2.5 min and 5 GB (torch pulls its CUDA libraries from the registry). `make setup ML=0` leaves it out; the DQN and SB3 tests then skip.
+# row): about 2.5 min and 5 GB (torch pulls its CUDA libraries from the registry).
+# `make setup ML=0` leaves it out; the DQN and SB3 tests then skip.
 ML      ?= 1
 comma   := ,
 EXTRAS  := dev,ray,web$(if $(filter 1,$(ML)),$(comma)ml)
