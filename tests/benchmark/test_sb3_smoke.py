@@ -11,7 +11,8 @@ least 4 of 5 independently seeded runs solve it: guessing would do that with pro
 P(Binomial(5, p) >= 4), about 5e-4 here, which the test checks too, so the margin is measured.
 
 Only the ``objects`` key of the observation is kept: on a single level it never changes, and
-the CNN that SB3 puts on the image would only cost time. About 1.5 min on one shared core.
+the CNN that SB3 puts on the image would only cost time. About 1.5-2.5 min on the shared
+2-core machine (about 40 s of CPU in the test process).
 """
 
 from __future__ import annotations
