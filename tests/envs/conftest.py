@@ -1,26 +1,13 @@
-"""Fixtures for the environment tests: a private cache directory, the suite's certified solutions."""
+"""Fixtures for the environment tests: the suite's certified solutions (the private cache is tests/conftest.py's)."""
 
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import pytest
 
 SUITE = Path(__file__).resolve().parents[2] / "src" / "virtualtools" / "levels" / "suite"
-
-
-@pytest.fixture(scope="session", autouse=True)
-def private_cache(tmp_path_factory: pytest.TempPathFactory):
-    """Generated levels and action caches go to a temporary folder, never the user's cache."""
-    old = os.environ.get("VIRTUALTOOLS_CACHE_DIR")
-    os.environ["VIRTUALTOOLS_CACHE_DIR"] = str(tmp_path_factory.mktemp("vtcache"))
-    yield Path(os.environ["VIRTUALTOOLS_CACHE_DIR"])
-    if old is None:
-        del os.environ["VIRTUALTOOLS_CACHE_DIR"]
-    else:
-        os.environ["VIRTUALTOOLS_CACHE_DIR"] = old
 
 
 @pytest.fixture(scope="session")
