@@ -92,7 +92,10 @@ def interrupt_with_sigalrm(fn):
 
 
 def interrupt_with_keyboard(fn):
-    # What Ctrl-C does: SIGINT to the process, which Python turns into KeyboardInterrupt.
+    # What Ctrl-C does: SIGINT to the process, which Python turns into KeyboardInterrupt. A test
+    # run started in the background (`make test &`) inherits SIGINT ignored, so Python's own
+    # handler is put in place for the test, as an interactive session has it.
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     try:
@@ -100,6 +103,7 @@ def interrupt_with_keyboard(fn):
             fn()
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, old)
 
 
 @pytest.mark.slow
