@@ -139,21 +139,42 @@ def test_a_success_ends_the_run(monkeypatch):
     assert s.calls[-1][:: SMALL["n_sims"]].count((attempts[-1].tool, attempts[-1].position)) == 1
 
 
-def test_prior_and_simulator_never_updates(monkeypatch):
-    s = Script(monkeypatch, lambda t, p: p[1] / 600)
-    cfg = variant("prior_sim", SSUPConfig(**{**SMALL, "epsilon": 0.3}, threshold=2.0))
+def test_prior_and_simulator_acts_on_a_good_proposal_else_on_a_random_prior_draw(monkeypatch):
+    s = Script(monkeypatch, lambda t, p: 0.9 if t == "obj3" else 0.1)  # only obj3 beats T
+    cfg = variant("prior_sim", SSUPConfig(**SMALL, threshold=0.5))
     attempts = play(agent(cfg), ball_on_shelf(), seed=5)
+    n = cfg.n_sims
     assert s.updates == []
-    _reference(s, attempts, cfg, cf=False)
+    # No initial points (no policy to start) and no counterfactuals: one batch per placement.
+    assert len(s.calls) == len(attempts) == 10
+    used, kinds = 0, set()
+    for att, batch in zip(attempts, s.calls):
+        proposals = batch[::n]
+        assert len(proposals) == cfg.n_iters
+        good = [i for i, a in enumerate(proposals) if s.score(*a) > cfg.threshold]
+        if good:  # the first proposal over T is tried
+            assert (att.tool, att.position) == proposals[good[0]]
+            used += (good[0] + 1) * n
+            kinds.add("proposal")
+        else:  # n_iters proposals without one: a fresh prior draw, never imagined (note 8)
+            assert all((att.tool, att.position) != a for b in s.calls for a in b)
+            used += cfg.n_iters * n
+            kinds.add("random")
+        assert att.simulations == used
+    assert kinds == {"proposal", "random"}
 
 
-def test_prior_and_updating_simulates_only_its_initial_points(monkeypatch):
-    s = Script(monkeypatch, lambda t, p: 0.5)
+def test_prior_and_updating_simulates_only_its_initial_points_and_tries_the_best_first(monkeypatch):
+    s = Script(monkeypatch, lambda t, p: p[0] / 600)
     cfg = variant("prior_update", SSUPConfig(**SMALL))
     attempts = play(agent(cfg), ball_on_shelf(), seed=6)
     assert len(s.calls) == 1 and len(attempts) == 10
     assert {a.simulations for a in attempts} == {3 * SMALL["n_init"] * SMALL["n_sims"]}
+    init = s.calls[0][:: SMALL["n_sims"]]
+    assert (attempts[0].tool, attempts[0].position) == max(init, key=lambda a: s.score(*a))
     assert [u[0] for u in s.updates[1:]] == [[(a.tool, a.position)] for a in attempts[:-1]]
+    # Later placements are the policy's proposals, not the other initial points.
+    assert not {(a.tool, a.position) for a in attempts[1:]} & set(init)
 
 
 def test_simulator_and_updating_proposes_from_the_uniform_prior(monkeypatch):

@@ -29,8 +29,8 @@ Where this implementation chooses what S4 leaves open:
 4. The likelihood of a chain's current psi is not re-estimated each iteration (pseudo-marginal
    MH: the estimate is kept with the state).
 5. The simulations the inference costs count as imagined simulations of the run.
-6. The decision rule is Prior + Simulator's (ssup.py, note 8); imagined rewards remembered
-   from before a refit keep their values.
+6. The decision rule is Prior + Simulator's (ssup.py, note 8): act on a proposal whose imagined
+   reward, under the current psi, exceeds T, else on a random prior draw after n_iters.
 
 All the chains' simulations of one iteration (chains x 20) run as one batch on the executor.
 """

@@ -35,10 +35,17 @@ from it (numbered; the config field in brackets):
    they take n_sims noisy simulations each, like any imagined action.
 7. Sampling from the policy keeps legal draws only (drawn again, in batches); after 8 batches
    with no legal draw the proposal comes from the prior instead.
-8. Prior + Simulator (no updating, §3.2) keeps the full model's decision rule, including the
-   best-not-yet-tried fallback after n_iters proposals (the paper says "a random action").
-9. Prior + Updating (no simulator) simulates only its initial points (n_init per tool), and
-   thereafter places every proposal and updates on its observed reward.
+8. Prior + Simulator (no updating, §3.2) follows the paper's rule: it imagines prior proposals
+   and acts on one whose reward exceeds T, and after n_iters proposals without acting it takes
+   "a random action", a fresh draw from the prior, not imagined. It has no policy, so it draws
+   no initial points. (It used to take the best imagined action not yet tried, as the full
+   model does; the published runs say otherwise: their first placement solves Falling_A in 29 %
+   of runs, Unbox in 39 %, where the full model's solves 98 % and 78 %, and so did ours.)
+9. Prior + Updating (no simulator) simulates only its initial points (n_init per tool). Its
+   first placement is the best of them (S1's rule for an agent that has imagined n_iters
+   proposals without acting: it can imagine none); thereafter it places every proposal and
+   updates on its observed reward. The published runs show the first: their first placement
+   succeeds as often as the full model's (Bridge 41 % against 42 %, Falling_A 97 % against 98 %).
 10. A proposal is acted on when its mean imagined reward exceeds T (strictly, as in S1).
 """
 
@@ -98,7 +105,8 @@ class SSUPConfig:
     use_simulator: bool = True
     """False: Prior + Updating ablation (only the initial points are simulated; note 9)."""
     use_update: bool = True
-    """False: Prior + Simulator ablation (no policy: every proposal from the prior; note 8)."""
+    """False: Prior + Simulator ablation (no policy: proposals from the prior, a random action
+    after n_iters; note 8)."""
     counterfactual: bool = True
     """S2.3.1: after each placement, imagine the other tools at the same position."""
 
@@ -209,14 +217,21 @@ def run_ssup(
         return [float(v) for v in r.mean(axis=1)]
 
     # Sample n_init points from the prior for each tool; simulate them for noisy rewards.
-    init = [(t, (float(x), float(y))) for t in tools for x, y in prior.sample(t, cfg.n_init, rng)]
+    # (Prior + Simulator has no policy to initialise, so it draws none; note 8.)
+    init = [(t, (float(x), float(y))) for t in tools for x, y in prior.sample(t, cfg.n_init, rng)] if cfg.use_update else []
     r_init = imagine(init)
     used += len(init) * cfg.n_sims
     memory.update(zip(init, r_init))
     # Initialise the policy from those points, then a policy-gradient step on them.
-    policy = MixturePolicy.from_points({t: np.array([p for tt, p in init if tt == t]) for t in tools}, level.world.dims)
+    policy = None
     if cfg.use_update:
+        policy = MixturePolicy.from_points({t: np.array([p for tt, p in init if tt == t]) for t in tools}, level.world.dims)
         policy.update(init, r_init, cfg.learning_rate)
+
+    def best_untried() -> Action | None:
+        """The best imagined action not yet tried (the earliest of equals)."""
+        untried = [(r, -i, a) for i, (a, r) in enumerate(memory.items()) if a not in tried]
+        return max(untried, key=lambda u: u[:2])[2] if untried else None
 
     def propose(n: int) -> list[Action]:
         """n proposals: each from the prior with probability epsilon (always, without
@@ -265,8 +280,10 @@ def run_ssup(
 
     while not env.done:
         if not cfg.use_simulator:
-            # Prior + Updating: every proposal is tried in the world (note 9).
-            act(propose(1)[0], [])
+            # Prior + Updating: the best initial point first, then every proposal is tried in
+            # the world (note 9).
+            first = best_untried() if not tried else None
+            act(first or propose(1)[0], [])
             continue
         # Sample up to n_iters proposals, epsilon-greedy between prior and policy; estimate
         # each one's noisy reward with the internal model (the policy is fixed until the next
@@ -285,7 +302,8 @@ def run_ssup(
             if r > cfg.threshold:  # good enough: try it
                 chosen = a
                 break
-        if chosen is None:  # n_iters proposals without acting: best imagined action not yet tried
-            untried = [(r, -i, a) for i, (a, r) in enumerate(memory.items()) if a not in tried]
-            chosen = max(untried, key=lambda u: u[:2])[2] if untried else propose(1)[0]
+        if chosen is None and not cfg.use_update:  # Prior + Simulator: a random action (note 8)
+            chosen = prior.sample_actions(1, rng)[0]
+        elif chosen is None:  # n_iters proposals without acting: best imagined action not yet tried
+            chosen = best_untried() or propose(1)[0]
         act(chosen, thoughts)
