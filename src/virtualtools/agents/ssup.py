@@ -218,14 +218,17 @@ def run_ssup(
 
     # Sample n_init points from the prior for each tool; simulate them for noisy rewards.
     # (Prior + Simulator has no policy to initialise, so it draws none; note 8.)
-    init = [(t, (float(x), float(y))) for t in tools for x, y in prior.sample(t, cfg.n_init, rng)] if cfg.use_update else []
+    init: list[Action] = []
+    if cfg.use_update:
+        init = [(t, (float(x), float(y))) for t in tools for x, y in prior.sample(t, cfg.n_init, rng)]
     r_init = imagine(init)
     used += len(init) * cfg.n_sims
     memory.update(zip(init, r_init))
     # Initialise the policy from those points, then a policy-gradient step on them.
     policy = None
     if cfg.use_update:
-        policy = MixturePolicy.from_points({t: np.array([p for tt, p in init if tt == t]) for t in tools}, level.world.dims)
+        points = {t: np.array([p for tt, p in init if tt == t]) for t in tools}
+        policy = MixturePolicy.from_points(points, level.world.dims)
         policy.update(init, r_init, cfg.learning_rate)
 
     def best_untried() -> Action | None:
