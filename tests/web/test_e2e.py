@@ -267,6 +267,50 @@ def test_the_outbox_keeps_events_through_a_lost_connection_and_a_reload(server, 
     assert [(p["tool"], p["x"], p["y"]) for p in placed] == [("obj1", 300, 400), ("obj2", 100, 450)]
 
 
+def test_moving_on_while_a_run_plays_sends_nothing_for_the_level_left(server, browser):
+    """A participant clicks Next while the run is still playing and the server is slow to answer:
+    the old run must not go on to report a success for the level the server has already left
+    (the server would refuse it, and the page's log and the store would disagree)."""
+    page = browser.new_page(viewport={"width": 1100, "height": 800})
+    page.goto(server.url + "/?PROLIFIC_PID=E2E4&STUDY_ID=STUDY&SESSION_ID=S4&noredirect=1&speed=1")
+    page.wait_for_selector("#agree")
+    page.click("#agree")
+    page.wait_for_selector("#continue")
+    page.click("#continue")
+    page.wait_for_selector("#scene")
+    me = Player(page, Path("."))
+    me.place("obj1", 300, 400)
+    page.click("#reset")
+    me.place("obj2", 100, 450)
+    me.next()
+    assert me.level() == "Practice_1"
+    # The advance cannot get through for 6 s (the outbox retries); at the world's own speed
+    # the run goes on past its 3 s on the goal meanwhile, unless the page stopped it.
+    held = {"on": True}
+
+    def slow(route):
+        if held["on"] and '"advance"' in (route.request.post_data or ""):
+            route.abort()
+        else:
+            route.continue_()
+
+    page.route("**/events", slow)
+    me.place(*PRACTICE["Practice_1"])
+    page.wait_for_selector("#next:not([disabled])")
+    page.click("#next")
+    page.wait_for_timeout(6000)
+    held["on"] = False
+    page.wait_for_function("vtApp.state.level === 'Practice_2'", timeout=20000)
+    page.wait_for_function("vtApp.outbox.pending() === 0", timeout=20000)
+    sent = page.evaluate("vtApp.sent.map((e) => [e.type, (e.payload && e.payload.level) || null])")
+    left = sent.index(["advance", "Practice_1"])
+    assert ["success_seen", "Practice_1"] not in sent[left:], sent
+    auth = {"Authorization": f"Bearer {ADMIN}"}
+    events = list(csv.DictReader(io.StringIO(httpx.get(server.url + "/admin/events.csv", headers=auth).text)))
+    mine = [e["type"] for e in events if e["pseudonym"] == "Subj_1"]
+    assert mine[: len(sent)] == [t for t, _ in sent]
+
+
 def test_the_replay_viewer_plays_a_placement_with_the_same_outcome(server, browser, tmp_path):
     page = browser.new_page(viewport={"width": 1100, "height": 800})
     page.goto(server.url + "/replay?level=CupCart&tool=obj3&x=170&y=530&speed=20")

@@ -85,8 +85,15 @@ def test_100_scripted_and_3_browser_participants_lose_nothing(quick_config, tmp_
             for me in players:
                 me.page.wait_for_selector("#code", timeout=120_000)
                 assert me.page.inner_text("#code") == "C1COMPLETE"
-            acked = {
-                me.page.evaluate("vtApp.sid"): me.page.evaluate("vtApp.outbox.acks.map((a) => a.seq)") for me in players
+            # What each page sent and had acknowledged. How many events a page sends varies under
+            # load (a page clicked on before its success animation ends sends no success_seen),
+            # so the test compares the store with the page itself, not with a count.
+            pages = {
+                me.page.evaluate("vtApp.sid"): me.page.evaluate(
+                    "({types: vtApp.sent.map((e) => e.type), acks: vtApp.outbox.acks.map((a) => a.seq),"
+                    " pending: vtApp.outbox.pending(), next: vtApp.outbox.nextSeq})"
+                )
+                for me in players
             }
             browser.close()
         for th in threads:
@@ -96,16 +103,27 @@ def test_100_scripted_and_3_browser_participants_lose_nothing(quick_config, tmp_
 
         auth = {"Authorization": f"Bearer {ADMIN}"}
         events = list(csv.DictReader(io.StringIO(httpx.get(server.url + "/admin/events.csv", headers=auth).text)))
-        by = {}
+        by, types = {}, {}
         for e in events:
             by.setdefault(e["session_id"], []).append(int(e["seq"]))
+            types.setdefault(e["session_id"], []).append(e["type"])
         assert len(by) == 103
         assert all(seqs == list(range(len(seqs))) for seqs in by.values())
         for sid, (n, _) in results.items():
             assert len(by[sid]) == n
-        # The browsers' events: everything each page had acknowledged is stored.
-        for sid, seqs in acked.items():
-            assert len(seqs) >= 20 and seqs == by[sid][: len(seqs)]
+        # The browsers' events: every event each page sent is stored, in the page's order, and
+        # nothing was left unsent; what the page saw acknowledged is among them.
+        for sid, page in pages.items():
+            assert page["pending"] == 0, (sid, page)
+            n = page["next"]
+            assert by[sid][:n] == list(range(n)) and types[sid][:n] == page["types"], (sid, page, types[sid])
+            # After the page was read, only the attention events a page sends by itself (closing
+            # it blurs and hides it; a heartbeat may fall due) may follow.
+            assert set(types[sid][n:]) <= {"visibility", "focus", "blur", "heartbeat"}, (sid, types[sid][n:])
+            assert set(page["acks"]) <= set(by[sid]), (sid, page)
+            # The whole procedure: the playground's two placements, then five levels solved.
+            counts = Counter(page["types"])
+            assert counts["placement"] >= 7 and counts["advance"] >= 6, (sid, counts)
         rows = list(csv.DictReader(io.StringIO(httpx.get(server.url + "/admin/export.csv", headers=auth).text)))
         assert len(rows) == 103 * 3 and all(r["outcomes_match"] == "True" and r["SuccessPlace"] == "True" for r in rows)
         assert Counter(r["ID"] for r in rows).most_common(1)[0][1] == 3

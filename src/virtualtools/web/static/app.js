@@ -163,6 +163,7 @@ function fmt(s) {
 }
 
 async function advance() {
+  if (app.game) app.game.stop();
   const ack = await send('advance', { level: app.state.level });
   if (ack && ack.accepted === false) $('#note').textContent = ack.reason;
   await refresh();

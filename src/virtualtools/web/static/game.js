@@ -41,8 +41,16 @@ class Game {
     this.frame = requestAnimationFrame((t) => this.tick(t));
   }
 
-  destroy() {
+  // Freeze the scene: no more steps, callbacks or clicks. The page calls this as soon as the
+  // participant moves on, so a run still playing cannot report (say) a success for a level
+  // the server has already left while the next one loads.
+  stop() {
+    this.stopped = true;
     cancelAnimationFrame(this.frame);
+  }
+
+  destroy() {
+    this.stop();
     window.removeEventListener('resize', this.resize);
     this.canvas.remove();
   }
@@ -99,7 +107,7 @@ class Game {
   }
 
   click(e) {
-    if (!this.pointerTypes.includes(e.pointerType)) return;
+    if (this.stopped || !this.pointerTypes.includes(e.pointerType)) return;
     const [lx, ly] = this.logical(e);
     if (lx >= WORLD) {
       for (let i = 0; i < this.tools.length; i++) {
@@ -134,6 +142,7 @@ class Game {
   }
 
   reset() {
+    if (this.stopped) return;
     this.run = null;
     this.placed = null;
     this.draw();
@@ -141,6 +150,7 @@ class Game {
   }
 
   tick(t) {
+    if (this.stopped) return;
     if (this.run && !this.run.done) {
       // speed: a piloting aid (?speed=N in the URL, at most 20); 1 is the world clock.
       if (this.last !== null) this.acc += Math.min((t - this.last) / 1000, 0.5) * this.speed;
