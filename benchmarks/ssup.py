@@ -32,7 +32,7 @@ def main() -> None:
     args = ap.parse_args()
     cfg = SSUPConfig.from_dict(load_config(args.config)) if args.config else SSUPConfig.fitted()
     files = {k: v for k, v in level_files().items() if k != "FridgeMagnet"}
-    table = Table(title=f"SSUP, {args.runs} runs per level, one core (defaults unless --config)")
+    table = Table(title=f"SSUP, {args.runs} runs per level, one core (the fitted configuration unless --config)")
     for col in ("level", "median s/run", "median imagined sims/run", "solved", "sims/s"):
         table.add_column(col, justify="right")
     total_time = total_sims = 0.0
