@@ -108,6 +108,16 @@ class Player:
         self.page.wait_for_function(f"vtApp.state.stage_index > {stage_index}", timeout=self.timeout)
 
 
+def to_playground(page, url, pid, speed):
+    """Open the study as participant ``pid`` and go through consent and instructions."""
+    page.goto(url + f"/?PROLIFIC_PID={pid}&STUDY_ID=STUDY&SESSION_ID=S-{pid}&noredirect=1&speed={speed}")
+    page.wait_for_selector("#agree")
+    page.click("#agree")
+    page.wait_for_selector("#continue")
+    page.click("#continue")
+    page.wait_for_selector("#scene")
+
+
 def illegal_spot(level):
     """The illegal position (overlapping an object) nearest the middle of the scene."""
     spots = sorted(
@@ -233,12 +243,7 @@ def test_a_participant_plays_through_and_the_export_matches(server, browser, tmp
 
 def test_the_outbox_keeps_events_through_a_lost_connection_and_a_reload(server, browser):
     page = browser.new_page(viewport={"width": 1100, "height": 800})
-    page.goto(server.url + "/?PROLIFIC_PID=E2E2&STUDY_ID=STUDY&SESSION_ID=S2&noredirect=1&speed=8")
-    page.wait_for_selector("#agree")
-    page.click("#agree")
-    page.wait_for_selector("#continue")
-    page.click("#continue")
-    page.wait_for_selector("#scene")
+    to_playground(page, server.url, "E2E2", 8)
     me = Player(page, Path("."))
     # The connection drops: events wait in the outbox, "saving…" shows, moving on is blocked.
     page.route("**/events", lambda route: route.abort())
@@ -272,12 +277,7 @@ def test_moving_on_while_a_run_plays_sends_nothing_for_the_level_left(server, br
     the old run must not go on to report a success for the level the server has already left
     (the server would refuse it, and the page's log and the store would disagree)."""
     page = browser.new_page(viewport={"width": 1100, "height": 800})
-    page.goto(server.url + "/?PROLIFIC_PID=E2E4&STUDY_ID=STUDY&SESSION_ID=S4&noredirect=1&speed=1")
-    page.wait_for_selector("#agree")
-    page.click("#agree")
-    page.wait_for_selector("#continue")
-    page.click("#continue")
-    page.wait_for_selector("#scene")
+    to_playground(page, server.url, "E2E4", 1)
     me = Player(page, Path("."))
     me.place("obj1", 300, 400)
     page.click("#reset")
@@ -344,12 +344,7 @@ def test_withdrawing_from_any_page_ends_with_the_withdrawal_code(server, browser
 def test_world_positions_are_exact_at_another_pixel_ratio_and_window_size(server, browser):
     ctx = browser.new_context(viewport={"width": 760, "height": 560}, device_scale_factor=2)
     page = ctx.new_page()
-    page.goto(server.url + "/?PROLIFIC_PID=E2E4&STUDY_ID=STUDY&SESSION_ID=S4&noredirect=1&speed=20")
-    page.wait_for_selector("#agree")
-    page.click("#agree")
-    page.wait_for_selector("#continue")
-    page.click("#continue")
-    page.wait_for_selector("#scene")
+    to_playground(page, server.url, "E2E4", 20)
     assert page.evaluate("vtApp.game.canvas.width") == 2 * round(
         page.evaluate("vtApp.game.canvas.getBoundingClientRect().width")
     )
