@@ -34,6 +34,10 @@ def _sweep(level_dir, out, **kw):
     return run_sweep("ssup", load_levels([level_dir]), 3, out, config=SMALL, seed=5, **kw)
 
 
+def _sweep_with(level_dir, out, change):
+    return run_sweep("ssup", load_levels([level_dir]), 3, out, config=SMALL | change, seed=5, resume=True)
+
+
 @pytest.fixture(scope="module")
 def reference(level_dir, tmp_path_factory) -> bytes:
     out = tmp_path_factory.mktemp("ref") / "runs.csv"
@@ -142,3 +146,19 @@ def test_a_level_the_agent_cannot_play_is_refused_before_the_sweep(tmp_path):
     assert r.returncode == 2 and "no dynamic object" in r.stderr
     with pytest.raises(SweepError, match="nope.json: no such file or folder"):
         load_levels([tmp_path / "nope.json"])
+
+
+def test_a_sweep_recorded_before_a_parameter_existed_still_resumes(level_dir, reference, tmp_path):
+    # A parameter added later (at the default that reproduces the old code) changes nothing.
+    out = tmp_path / "runs.csv"
+    out.write_bytes(reference)
+    side = tmp_path / "runs.csv.meta.json"
+    _sweep(level_dir, tmp_path / "fresh.csv")
+    meta = json.loads((tmp_path / "fresh.csv.meta.json").read_text())
+    del meta["resolved"]["retry_counterfactuals"]
+    side.write_text(json.dumps(meta))
+    assert _sweep(level_dir, out, resume=True) == 0
+    assert out.read_bytes() == reference
+    # Asking for another value of that parameter is another sweep.
+    with pytest.raises(SweepError, match="differs in \\['config', 'resolved'\\]"):
+        _sweep_with(level_dir, out, {"retry_counterfactuals": True})

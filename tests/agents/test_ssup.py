@@ -3,6 +3,8 @@ replaced by scripts (legality stays the real rule), so every decision can be che
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scenes import ball_on_shelf
@@ -92,6 +94,8 @@ def _reference(script, attempts, cfg, cf=True):
             assert others[::n] == [(t, chosen[1]) for t in ("obj1", "obj2", "obj3") if t != chosen[0]]
             used += len(others)
             memory.update({a: script.score(*a) for a in others[::n]})
+            if cfg.retry_counterfactuals:
+                tried -= set(others[::n])
     assert k == len(script.calls)  # nothing else was imagined
 
 
@@ -111,6 +115,23 @@ def test_without_a_good_proposal_it_takes_the_best_untried_imagined_action(monke
     _reference(s, attempts, cfg)
     # Counterfactuals at a tried position are imagined actions too: they get tried next.
     assert attempts[1].position == attempts[0].position and attempts[1].tool != attempts[0].tool
+
+
+def test_a_tried_action_imagined_again_as_a_counterfactual_can_be_tried_again(monkeypatch):
+    # Every tool scores the same at a position, further right is better, and nothing clears T:
+    # the model works through the tools at the best position, as the published runs do (note 11).
+    s = Script(monkeypatch, lambda t, p: p[0] / 600)
+    cfg = SSUPConfig(**SMALL, threshold=2.0, retry_counterfactuals=True)
+    attempts = play(agent(cfg), ball_on_shelf(), seed=2)
+    _reference(s, attempts, cfg)
+    actions = [(a.tool, a.position) for a in attempts]
+    assert any(a in actions[:i] for i, a in enumerate(actions))  # an action tried before, again
+    assert all(a != b for a, b in zip(actions, actions[1:]))  # never the one just tried
+    # As S1 is written, a tried action is never tried again.
+    s = Script(monkeypatch, lambda t, p: p[0] / 600)
+    attempts = play(agent(replace(cfg, retry_counterfactuals=False)), ball_on_shelf(), seed=2)
+    _reference(s, attempts, replace(cfg, retry_counterfactuals=False))
+    assert len({(a.tool, a.position) for a in attempts}) == len(attempts)
 
 
 def test_after_each_failure_it_imagines_the_other_tools_there_and_updates_on_all_three(monkeypatch):

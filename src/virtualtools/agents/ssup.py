@@ -47,6 +47,12 @@ from it (numbered; the config field in brackets):
    updates on its observed reward. The published runs show the first: their first placement
    succeeds as often as the full model's (Bridge 41 % against 42 %, Falling_A 97 % against 98 %).
 10. A proposal is acted on when its mean imagined reward exceeds T (strictly, as in S1).
+11. "Not yet tried", as the published runs have it [retry_counterfactuals]: the published SSUP
+    places an action it has already tried in 21 % of its later placements (never the one it
+    has just tried), 18 % at the position it has just tried with another tool, though S1 says
+    "not yet tried". That is what happens when imagining the counterfactuals of a placement
+    makes a tried action at that position a candidate again, with its new imagined reward.
+    Off: S1 as written (a tried action is never a candidate again).
 """
 
 from __future__ import annotations
@@ -109,6 +115,9 @@ class SSUPConfig:
     after n_iters; note 8)."""
     counterfactual: bool = True
     """S2.3.1: after each placement, imagine the other tools at the same position."""
+    retry_counterfactuals: bool = False
+    """A tried action imagined again as a counterfactual is a candidate for the best untried
+    action again, as in the published runs (note 11); False: never, as S1 is written."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -275,6 +284,8 @@ def run_ssup(
             r_cf = imagine(others)
             used += len(others) * cfg.n_sims
             memory.update(zip(others, r_cf))
+            if cfg.retry_counterfactuals:  # note 11
+                tried.difference_update(others)
             cf = list(zip(others, r_cf))
         # ... and update the policy on the thoughts, the real action and those (note 4).
         if cfg.use_update:

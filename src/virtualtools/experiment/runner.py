@@ -83,6 +83,16 @@ def resolved(agent: Any) -> dict[str, Any]:
     return agent.to_dict() if hasattr(agent, "to_dict") else agent.config.to_dict()
 
 
+def _with_later_defaults(old: dict[str, Any], meta: dict[str, Any]) -> dict[str, Any]:
+    """An older sweep's record with the SSUP parameters added since then, at the defaults
+    that reproduce the code it ran with (so that sweep still resumes; any other value differs)."""
+    if not isinstance(old, dict) or not isinstance(old.get("resolved"), dict) or not old["resolved"]:
+        return old
+    defaults = SSUPConfig().to_dict()
+    later = {k: defaults[k] for k in meta["resolved"] if k not in old["resolved"] and k in defaults}
+    return old | {"resolved": old["resolved"] | later}
+
+
 def load_config(path: str | Path) -> dict[str, Any]:
     """A parameter file: JSON or TOML, a flat table of SSUP parameters."""
     p = Path(path)
@@ -207,7 +217,7 @@ def run_sweep(
     if out.exists() and out.stat().st_size:
         if not resume:
             raise SweepError(f"{out} exists; pass --resume to continue it, or choose another file")
-        old = json.loads(side.read_text()) if side.exists() else None
+        old = _with_later_defaults(json.loads(side.read_text()), meta) if side.exists() else None
         if old != meta:
             diff = sorted(k for k in meta if old is None or old.get(k) != meta[k])
             raise SweepError(f"{out}: cannot resume a different sweep (differs in {diff}; see {side.name})")
