@@ -58,8 +58,17 @@ def main(args: list[str]) -> None:
         sys.exit(__doc__)
     for arg in args:
         name, path = arg.split("=", 1)
-        kinds, stay, total = signature(pd.read_csv(path))
+        try:
+            runs = pd.read_csv(path)
+        except (OSError, pd.errors.ParserError) as e:
+            sys.exit(f"{path}: cannot read it as a run file: {e}")
+        missing = sorted({"Trial", "Idx", "AttemptNum", "Tool", "PosX", "PosY"} - set(runs.columns))
+        if missing:
+            sys.exit(f"{path}: not a run file, it lacks the column(s) {missing}")
+        kinds, stay, total = signature(runs)
         n = sum(kinds.values())
+        if not n:
+            sys.exit(f"{path}: no run has a second placement, so there is nothing to classify")
         print(f"{name} ({n} later placements)")
         for kind in KINDS:
             print(f"  {kind:48s} {kinds[kind] / n:.3f}")
