@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scenes
 from scenes import ball_on_shelf, static_only
 
 from handmade import make_level
@@ -148,6 +149,39 @@ def test_y_is_clipped_to_the_world_and_moved_under_what_it_overlaps():
     )
     _, legal = ObjectPrior(blocked, 20, 100)._legalise("obj1", np.array([[300.0, 400.0], [300.0, 200.0]]))
     assert list(legal) == [False, True]
+
+
+def test_a_level_keeps_its_columns_while_a_sweep_plays_many_other_levels(monkeypatch):
+    """The runner plays run i of every level before run i + 1: a level's legal columns must still
+    be cached when its next run comes, however many levels the sweep has (the cache used to
+    hold 16 levels, so in the paper's 20-level sweep every run computed them again)."""
+    import virtualtools.agents.prior as prior_module
+
+    checked = []
+    real = prior_module.check_many
+
+    def counting(level, actions, **kw):
+        checked.append(len(actions))
+        return real(level, actions, **kw)
+
+    monkeypatch.setattr(prior_module, "check_many", counting)
+    monkeypatch.setattr(prior_module, "_COLUMNS", type(prior_module._COLUMNS)())
+    # A draw inside the ball is moved under it: at x = 300 that needs the tool's column there.
+    draw = np.array([[300.0, 290.0]])
+    levels = [ball_on_shelf()] + [
+        make_level({"Shelf": {**scenes.SHELF}, "Ball": {**scenes.BALL, "position": [300, 285 + k]}}, None)
+        for k in range(1, 25)
+    ]
+    assert len({lv.content_hash() for lv in levels}) == 25
+    for lv in levels:
+        for tool in lv.tool_order:
+            ObjectPrior(lv, 20, 100)._legalise(tool, draw)
+    column = len(np.arange(0.0, 601.0, prior_module.COLUMN_STEP))
+    assert checked.count(column) == 25 * 3  # one column per level and tool
+    checked.clear()
+    again, legal = ObjectPrior(levels[0], 20, 100)._legalise(levels[0].tool_order[0], draw)
+    assert legal[0] and again[0, 1] < 250 and column not in checked  # the first level's column was kept
+    assert max(checked) == 1  # only the draw and its bisection were checked
 
 
 def test_the_uniform_prior_covers_the_world():

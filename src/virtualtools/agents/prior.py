@@ -25,6 +25,7 @@ The uniform prior keeps legal draws only. Draws are made in batches and checked 
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 
 import numpy as np
 from scipy.special import ndtr, ndtri
@@ -38,8 +39,12 @@ MAX_ROUNDS = 200  # batches before a tool is declared unplaceable
 GAP = 3.0  # px between a clipped or moved draw and the floor or what it is under (module docstring)
 COLUMN_STEP = 2.0  # px between the y values a column is checked at
 BISECT_STEPS = 10  # refinements of a legal boundary at a draw's own x
-_COLUMNS: dict[tuple[str, str], dict[int, np.ndarray]] = {}  # (level hash, tool) -> x -> legal ys
-_COLUMN_LEVELS = 16  # levels whose columns are kept in this process
+# (level hash, tool) -> x -> legal ys, least recently used first. It must hold every level of a
+# sweep: the runner plays run i of every level before run i + 1, so a cache smaller than the
+# sweep is emptied of a level before its next run (it held 16 levels, and the paper's sweep has
+# 20: every run rebuilt its columns, a third of its time).
+_COLUMNS: OrderedDict[tuple[str, str], dict[int, np.ndarray]] = OrderedDict()
+_COLUMN_LEVELS = 128  # levels whose columns are kept in this process (at most ~2 MB each)
 
 
 def object_bbox(obj: WorldObject) -> tuple[float, float, float, float]:
@@ -73,7 +78,7 @@ class _Prior:
         raise NotImplementedError
 
     def _legal(self, tool: str, pts: np.ndarray) -> np.ndarray:
-        return np.array([c.legal for c in check_many(self.level, [(tool, (x, y)) for x, y in pts])], bool)
+        return np.array([c.legal for c in check_many(self.level, [(tool, (x, y)) for x, y in pts.tolist()])], bool)
 
     def _legalise(self, tool: str, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The draws to keep (possibly moved) and which of them are usable: here, legal ones."""
@@ -145,7 +150,7 @@ class ObjectPrior(_Prior):
         illegal one down under what it overlaps; one with nothing legal below is dropped."""
         pts = pts.copy()
         pts[:, 1] = np.clip(pts[:, 1], *self._y_range(tool))
-        checks = check_many(self.level, [(tool, (x, y)) for x, y in pts])
+        checks = check_many(self.level, [(tool, (x, y)) for x, y in pts.tolist()])
         legal = np.array([c.legal for c in checks], bool)
         # Only a draw that overlaps a dynamic object is moved; one that overlaps a static object,
         # a no-placement region or a goal area is drawn again (module docstring).
@@ -200,11 +205,14 @@ class ObjectPrior(_Prior):
         cols = _COLUMNS.get(key)
         if cols is None:
             if len(_COLUMNS) >= _COLUMN_LEVELS * 3:
-                _COLUMNS.pop(next(iter(_COLUMNS)))
+                _COLUMNS.popitem(last=False)
             cols = _COLUMNS[key] = {}
+        else:
+            _COLUMNS.move_to_end(key)
         if xi not in cols:
             ys = np.arange(0.0, self.height + 1.0, COLUMN_STEP)
-            cols[xi] = ys[self._legal(tool, np.column_stack([np.full_like(ys, xi), ys]))]
+            # even whole px: exact as int32, half the memory of floats
+            cols[xi] = ys[self._legal(tool, np.column_stack([np.full_like(ys, xi), ys]))].astype(np.int32)
         return cols[xi]
 
     def density_x(self, x: np.ndarray, k: int) -> np.ndarray:

@@ -33,6 +33,12 @@ MAX_CHUNK = 256
 
 
 def _position(position: Any) -> tuple[float, float]:
+    # The common case first, cheaply: agents check ~10^5 placements a run, so the general
+    # checks below cost more than the engine's answer (measured).
+    if type(position) is tuple and len(position) == 2:
+        x, y = position
+        if type(x) is float and type(y) is float and math.isfinite(x) and math.isfinite(y):
+            return x, y
     if isinstance(position, str | bytes) or not hasattr(position, "__len__") or len(position) != 2:
         raise PlacementError(f"a position is two numbers (x, y), got {position!r}")
     out = []
