@@ -7,6 +7,12 @@ sweep (250 runs x 20 levels) would take on this machine's cores.
 Runs are played as the runner plays them (up to 11 placements; seeds from ``run_seed``). The
 extrapolation divides the serial time by ``--workers``: runs are independent jobs, so a pool of
 that size scales close to linearly when nothing else uses the cores.
+
+Every engine request is timed in the bridge, so the table also splits each level's time into
+imagined-simulation requests, legality requests and the rest (Python). With the committed sweep
+(``results/paper/ssup.csv``) at hand it prints the floor its simulations put under any sweep:
+each level's time in simulation requests per imagined simulation (its runs' few real placements
+included) times that level's count in the sweep.
 """
 
 from __future__ import annotations
@@ -14,7 +20,10 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from collections import Counter
+from pathlib import Path
 
+import pandas as pd
 from rich.console import Console
 from rich.table import Table
 
@@ -22,6 +31,25 @@ from common import level_files
 from virtualtools import load_level
 from virtualtools.agents import SSUP, SSUPConfig, play, run_seed
 from virtualtools.experiment.runner import load_config
+from virtualtools.world import bridge
+from virtualtools.world.files import LAUNCH_SWAP
+
+SWEEP = Path(__file__).resolve().parents[1] / "results" / "paper" / "ssup.csv"
+REQUEST_TIME: Counter = Counter()  # seconds per engine operation ("simulate", "legal", ...)
+
+
+def _timed_requests() -> None:
+    """Time every engine request of this process by operation."""
+    request = bridge.Engine.request
+
+    def timed(self, op, *args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return request(self, op, *args, **kwargs)
+        finally:
+            REQUEST_TIME[op] += time.perf_counter() - t0
+
+    bridge.Engine.request = timed
 
 
 def main() -> None:
@@ -33,13 +61,18 @@ def main() -> None:
     cfg = SSUPConfig.from_dict(load_config(args.config)) if args.config else SSUPConfig.fitted()
     files = {k: v for k, v in level_files().items() if k != "FridgeMagnet"}
     table = Table(title=f"SSUP, {args.runs} runs per level, one core (the fitted configuration unless --config)")
-    for col in ("level", "median s/run", "median imagined sims/run", "solved", "sims/s"):
+    columns = ("median s/run", "median imagined sims/run", "solved", "sims/s", "sim req.", "legality", "ms/sim in req.")
+    for col in ("level", *columns):
         table.add_column(col, justify="right")
     total_time = total_sims = 0.0
     medians = []
+    ms_per_sim = {}
+    share = Counter()
+    _timed_requests()
     for name, path in files.items():
         level = load_level(path)
         play(SSUP(SSUPConfig(n_init=1, n_sims=1, n_iters=1)), level, 0, max_attempts=1)  # warm the worker
+        REQUEST_TIME.clear()
         times, sims, solved = [], [], 0
         for i in range(args.runs):
             t0 = time.perf_counter()
@@ -52,14 +85,19 @@ def main() -> None:
         total_time += sum(times)
         total_sims += sum(sims)
         medians.append(statistics.median(times))
+        ms_per_sim[name] = 1000 * REQUEST_TIME["simulate"] / max(1, sum(sims))
+        share.update(REQUEST_TIME)
         table.add_row(
             name,
             f"{statistics.median(times):.2f}",
             f"{statistics.median(sims):.0f}",
             f"{solved}/{args.runs}",
             f"{sum(sims) / sum(times):.0f}",
+            f"{REQUEST_TIME['simulate'] / sum(times):.0%}",
+            f"{REQUEST_TIME['legal'] / sum(times):.0%}",
+            f"{ms_per_sim[name]:.1f}",
         )
-    console = Console()
+    console = Console(width=150)
     console.print(table)
     sweep = sum(medians) * 250 / args.workers
     console.print(
@@ -71,6 +109,20 @@ def main() -> None:
         f"(from the per-level medians; {sum(times) and total_time * 250 / args.runs / args.workers / 60:.0f} min "
         "from the means)"
     )
+    sim, legal = share["simulate"] / total_time, share["legal"] / total_time
+    console.print(
+        f"time in imagined-simulation requests {sim:.0%}, in legality requests {legal:.0%}, "
+        f"the rest (Python) {1 - sim - legal:.0%}"
+    )
+    if SWEEP.is_file() and not args.config:
+        counts = pd.read_csv(SWEEP).groupby(["Trial", "Idx"]).Simulations.max().groupby(level=0).sum()
+        # the sweep names a run by the human data's level (the Launch files swapped)
+        floor = sum(ms_per_sim[n] * counts.get(LAUNCH_SWAP.get(n, n), 0) for n in files) / 1000
+        console.print(
+            f"the committed sweep imagines {int(counts.sum()):,} simulations; at these levels' cost per "
+            f"simulation in engine requests that alone is {floor / 60:.0f} core-min, {floor / 60 / args.workers:.0f} "
+            f"min on {args.workers} workers"
+        )
 
 
 if __name__ == "__main__":

@@ -41,8 +41,8 @@ COLUMN_STEP = 2.0  # px between the y values a column is checked at
 BISECT_STEPS = 10  # refinements of a legal boundary at a draw's own x
 # (level hash, tool) -> x -> legal ys, least recently used first. It must hold every level of a
 # sweep: the runner plays run i of every level before run i + 1, so a cache smaller than the
-# sweep is emptied of a level before its next run (it held 16 levels, and the paper's sweep has
-# 20: every run rebuilt its columns, a third of its time).
+# sweep can be emptied of a level before that level's next run (it held 16 levels, docs/agents.md
+# "Speed").
 _COLUMNS: OrderedDict[tuple[str, str], dict[int, np.ndarray]] = OrderedDict()
 _COLUMN_LEVELS = 128  # levels whose columns are kept in this process (at most ~2 MB each)
 
