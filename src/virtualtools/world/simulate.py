@@ -33,8 +33,8 @@ MAX_CHUNK = 256
 
 
 def _position(position: Any) -> tuple[float, float]:
-    # The common case first, cheaply: agents check ~10^5 placements a run, so the general
-    # checks below cost more than the engine's answer (measured).
+    # The common case first, cheaply: an SSUP run checks some 20,000 placements, so the general
+    # checks below cost about as much as the engine's answer (measured).
     if type(position) is tuple and len(position) == 2:
         x, y = position
         if type(x) is float and type(y) is float and math.isfinite(x) and math.isfinite(y):
