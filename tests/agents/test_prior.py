@@ -154,7 +154,7 @@ def test_y_is_clipped_to_the_world_and_moved_under_what_it_overlaps():
 def test_a_level_keeps_its_columns_while_a_sweep_plays_many_other_levels(monkeypatch):
     """The runner plays run i of every level before run i + 1: a level's legal columns must still
     be cached when its next run comes, however many levels the sweep has (the cache used to
-    hold 16 levels, so in the paper's 20-level sweep every run computed them again)."""
+    hold 16 levels, so a sweep of more levels could empty it of a level before its next run)."""
     import virtualtools.agents.prior as prior_module
 
     checked = []
