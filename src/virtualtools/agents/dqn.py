@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import portable
 from ..world import Level, check_many
 from .base import AgentError, Environment
 
@@ -52,6 +53,23 @@ GRID = 20  # S3.1: the 20 x 20 discretisation of positions
 N_TOOLS = 3
 SCREEN, TOOL_PX = 90, 30  # S3.1 image sizes
 BUNDLED = Path(__file__).resolve().parent / "data" / "dqn-brief.pt"
+
+
+class deterministic_torch:
+    """One thread and ``torch.use_deterministic_algorithms(True)`` for the block, as before
+    after it: a reduction's order, hence a run or a training, then depends only on the seed on
+    a given machine (and torch build). Across machines it may not: torch picks its CPU kernels
+    by the CPU's vector width (docs/agents.md, "Portable runs")."""
+
+    def __enter__(self) -> None:
+        self._threads = torch.get_num_threads()
+        self._det = torch.are_deterministic_algorithms_enabled()
+        torch.set_num_threads(1)
+        torch.use_deterministic_algorithms(True)
+
+    def __exit__(self, *exc: object) -> None:
+        torch.use_deterministic_algorithms(self._det)
+        torch.set_num_threads(self._threads)
 
 
 class QNet(nn.Module):
@@ -261,13 +279,8 @@ class DQNAgent:
         return cls(DQNConfig(**d))
 
     def play(self, env: Environment, rng: np.random.Generator) -> None:
-        # One thread: a reduction's order, hence the run, then does not depend on the executor.
-        threads = torch.get_num_threads()
-        torch.set_num_threads(1)
-        try:
+        with deterministic_torch():
             self._play(env, rng)
-        finally:
-            torch.set_num_threads(threads)
 
     def _play(self, env: Environment, rng: np.random.Generator) -> None:
         cfg = self.config
@@ -297,8 +310,8 @@ def _log_policy(net: QNet, inp: LevelInput, temperature: float) -> tuple[torch.T
 def policy(net: QNet, inp: LevelInput, temperature: float) -> tuple[np.ndarray, np.ndarray]:
     """The DQN's policy on a level: P(tool) (3,) and P(cell | tool) (3, cells), in float64."""
     log_t, log_c = _log_policy(net, inp, temperature)
-    p_t = np.exp(log_t.detach().double().numpy())
-    p_c = np.exp(log_c.detach().double().numpy())
+    p_t = portable.exp(log_t.detach().double().numpy())
+    p_c = portable.exp(log_c.detach().double().numpy())
     return p_t / p_t.sum(), p_c / p_c.sum(axis=1, keepdims=True)
 
 

@@ -26,7 +26,16 @@ import torch
 
 from ..world import Level, reward, simulate
 from .base import AgentError
-from .dqn import QNet, greedy, level_input, load_checkpoint, random_action, save_checkpoint, to_tensors
+from .dqn import (
+    QNet,
+    deterministic_torch,
+    greedy,
+    level_input,
+    load_checkpoint,
+    random_action,
+    save_checkpoint,
+    to_tensors,
+)
 
 PAPER_TEMPLATES = ("Basic", "Catapult", "Shafts", "Table", "Towers")  # S3.2
 
@@ -135,10 +144,15 @@ def train(
     ``device`` ("cpu", "cuda") holds the network; the physics always runs on the CPU.
     ``init``: continue from a checkpoint of this training (its weights and step count; the
     epsilon schedule goes on from there, the optimiser and the replay buffer start afresh,
-    and the logs are appended to)."""
+    and the logs are appended to). It runs on one thread with torch's deterministic algorithms
+    (``dqn.deterministic_torch``), so the same seed gives the same network on this machine."""
     if not train_levels:
         raise AgentError("no training levels")
-    out = Path(out)
+    with deterministic_torch():
+        return _train(train_levels, val_levels, cfg, Path(out), info, progress, device, init)
+
+
+def _train(train_levels, val_levels, cfg, out, info, progress, device, init) -> dict[str, Any]:
     torch.manual_seed(cfg.seed)
     net, start = QNet(), 1
     if init is not None:

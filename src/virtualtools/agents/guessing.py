@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..levels.guessing import GridRate, grid_rate
+from ..portable import powi
 from ..world import Level
 from .base import MAX_ATTEMPTS, Environment
 from .prior import UniformPrior
@@ -44,8 +45,8 @@ def level_rate(rates: Mapping[str, GridRate | float]) -> float:
 def attempt_distribution(p: float, max_attempts: int = MAX_ATTEMPTS) -> np.ndarray:
     """P(first success at placement k) for k = 1..max_attempts, then P(unsolved), summing to 1."""
     k = np.arange(1, max_attempts + 1)
-    solved = (1 - p) ** (k - 1) * p
-    return np.append(solved, (1 - p) ** max_attempts)
+    solved = powi(1 - p, k - 1) * p
+    return np.append(solved, powi(1 - p, max_attempts))
 
 
 def write_guessing_stats(rates: Mapping[str, Mapping[str, GridRate | float]], path: str | Path) -> None:

@@ -43,8 +43,8 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
-from scipy.special import ndtr, ndtri
 
+from ..portable import log, ndtr, ndtri
 from ..world import Level, NoiseModel, Path, simulate_many
 from ..world.executors import resolve_executor
 from ..world.limits import MAX_DENSITY, MAX_ELASTICITY, MAX_FRICTION, MIN_DENSITY
@@ -172,7 +172,8 @@ def log_likelihood(observed: np.ndarray, sims: np.ndarray, min_sd: float) -> flo
     mu = sims.mean(axis=0)
     sd = np.maximum(sims.std(axis=0), min_sd)
     z = (observed - mu) / sd
-    return float(np.sum(-0.5 * z * z - np.log(sd) - 0.5 * math.log(2 * math.pi)))
+    half_log_2pi = 0.9189385332046727  # 0.5 log(2 pi), a constant rather than a libm call
+    return float(np.sum(-0.5 * z * z - log(sd) - half_log_2pi))
 
 
 def _paths_job(job: tuple[Level, tuple, NoiseModel, list[int], float]) -> list[Path]:
@@ -227,7 +228,7 @@ class Likelihood:
 # ----- Metropolis-Hastings ------------------------------------------------------------------
 def _log_mass(mu: np.ndarray, sd: float, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """log of the mass of N(mu, sd) inside [lo, hi], per coordinate."""
-    return np.log(np.maximum(ndtr((hi - mu) / sd) - ndtr((lo - mu) / sd), 1e-300))
+    return log(np.maximum(ndtr((hi - mu) / sd) - ndtr((lo - mu) / sd), 1e-300))
 
 
 def propose(x: np.ndarray, sd: float, lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -273,7 +274,7 @@ def infer(
         ll_y, lp_y = likelihood(y, rng), log_prior(y)
         # q(x | y) / q(y | x) for truncated Gaussians: the ratio of their masses, Z(x) / Z(y).
         log_q = np.sum(_log_mass(x, qsd, lo, hi) - _log_mass(y, qsd, lo, hi), axis=-1)
-        ok = np.log(rng.random(cfg.mh_chains)) < (ll_y + lp_y) - (ll + lp) + log_q
+        ok = log(rng.random(cfg.mh_chains)) < (ll_y + lp_y) - (ll + lp) + log_q
         x, ll, lp = np.where(ok[:, None], y, x), np.where(ok, ll_y, ll), np.where(ok, lp_y, lp)
         accepted += int(ok.sum())
         if it >= cfg.mh_burn_in:

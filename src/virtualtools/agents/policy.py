@@ -8,6 +8,10 @@ The gradient of each Gaussian's parameters is scaled by the inverse Fisher infor
 parameter (sd^2 for a mean, 1/2 for a log-sd), so that alpha is a step size in units of the
 policy itself: r = 1 with alpha = 0.5 moves a tool's mean half-way to the rewarded position,
 whatever the Gaussian's width. The tool weights take the plain gradient, onehot - softmax(w).
+
+Every exp and log here is :mod:`virtualtools.portable`'s: a width that differs in the last bit
+moves every later sample of the run, so it must be the same on every CPU (docs/agents.md,
+"Portable runs").
 """
 
 from __future__ import annotations
@@ -16,6 +20,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from .. import portable
 
 Action = tuple[str, tuple[float, float]]
 
@@ -33,9 +39,11 @@ class MixturePolicy:
     min_sd: float = 2.0
     max_sd: float = 600.0
     _index: dict[str, int] = field(init=False, repr=False)
+    _log_bounds: tuple[float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         self._index = {t: i for i, t in enumerate(self.tools)}
+        self._log_bounds = (portable.log(self.min_sd), portable.log(self.max_sd))
         self._clamp()
 
     @classmethod
@@ -53,41 +61,47 @@ class MixturePolicy:
         sd = np.array(
             [np.std(points[t], axis=0) if len(points[t]) > 1 else np.full(2, init_sd or dims[0] / 6) for t in tools]
         )
-        return cls(tools, np.zeros(len(tools)), mean, np.log(np.maximum(sd, min_sd)), dims, min_sd)
+        return cls(tools, np.zeros(len(tools)), mean, portable.log(np.maximum(sd, min_sd)), dims, min_sd)
 
     @property
     def probs(self) -> np.ndarray:
         """The tool probabilities, softmax(w)."""
-        e = np.exp(self.w - self.w.max())
+        e = portable.exp(self.w - self.w.max())
         return e / e.sum()
 
     @property
     def sd(self) -> np.ndarray:
-        return np.exp(self.log_sd)
+        return portable.exp(self.log_sd)
 
     def log_prob(self, tool: str, pos: Sequence[float]) -> float:
         """log pi(tool, pos)."""
         t = self._index[tool]
         z = (np.asarray(pos, float) - self.mean[t]) / self.sd[t]
-        return float(np.log(self.probs[t]) - 0.5 * (z @ z) - self.log_sd[t].sum() - np.log(2 * np.pi))
+        log_2pi = 1.8378770664093453  # log(2 pi), a constant rather than a libm call
+        return float(portable.log(self.probs[t]) - 0.5 * (z[0] * z[0] + z[1] * z[1]) - self.log_sd[t].sum() - log_2pi)
 
-    def grad_log_prob(self, tool: str, pos: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The gradient of log pi(tool, pos) with respect to (w, mean, log_sd)."""
+    def grad_log_prob(
+        self, tool: str, pos: Sequence[float], sd: np.ndarray | None = None, probs: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The gradient of log pi(tool, pos) with respect to (w, mean, log_sd); ``sd`` and
+        ``probs``, when given, are the current ones (computed once per update step)."""
         t = self._index[tool]
-        gw = -self.probs
+        sd = self.sd if sd is None else sd
+        gw = -(self.probs if probs is None else probs)
         gw[t] += 1.0
         gm, gs = np.zeros_like(self.mean), np.zeros_like(self.log_sd)
-        z = (np.asarray(pos, float) - self.mean[t]) / self.sd[t]
-        gm[t] = z / self.sd[t]
+        z = (np.asarray(pos, float) - self.mean[t]) / sd[t]
+        gm[t] = z / sd[t]
         gs[t] = z * z - 1.0
         return gw, gm, gs
 
     def update(self, actions: Sequence[Action], rewards: Sequence[float], lr: float) -> None:
         """Eq. 2 for each (action, reward) in turn, with the Fisher scaling of the module's note."""
         for (tool, pos), r in zip(actions, rewards, strict=True):
-            gw, gm, gs = self.grad_log_prob(tool, pos)
+            sd = self.sd
+            gw, gm, gs = self.grad_log_prob(tool, pos, sd, self.probs)
             self.w += lr * r * gw
-            self.mean += lr * r * gm * self.sd**2
+            self.mean += lr * r * gm * (sd * sd)
             self.log_sd += lr * r * gs / 2
             self._clamp()
 
@@ -101,4 +115,4 @@ class MixturePolicy:
         # A negative reward pushes a mean away from its action; keep it in the world, and keep
         # each width between a couple of pixels and the world.
         self.mean = np.clip(self.mean, 0.0, np.asarray(self.dims, float))
-        self.log_sd = np.clip(self.log_sd, np.log(self.min_sd), np.log(self.max_sd))
+        self.log_sd = np.clip(self.log_sd, *self._log_bounds)

@@ -19,17 +19,17 @@ Blocker). There is no such mass under a static object (Unsupport's MidTable) or 
 region, nor on top of any object, nor in the uniform-prior ablation's runs.
 
 The uniform prior keeps legal draws only. Draws are made in batches and checked with
-``check_many``.
+``check_many``. The normal CDF and its inverse are :mod:`virtualtools.portable`'s (cephes, as
+scipy computes them, on exp and log that do not depend on the CPU).
 """
 
 from __future__ import annotations
 
-import math
 from collections import OrderedDict
 
 import numpy as np
-from scipy.special import ndtr, ndtri
 
+from ..portable import exp, ndtr, ndtri
 from ..world import IllegalReason, Level, check_many
 from ..world.objects import Ball, Compound, Container, Poly, Segment, WorldObject
 from .base import AgentError
@@ -66,7 +66,7 @@ def object_bbox(obj: WorldObject) -> tuple[float, float, float, float]:
 
 
 def _phi(z: np.ndarray) -> np.ndarray:
-    return np.exp(-0.5 * z * z) / math.sqrt(2 * math.pi)
+    return exp(-0.5 * z * z) / 2.5066282746310002  # sqrt(2 pi)
 
 
 class _Prior:
@@ -131,6 +131,9 @@ class ObjectPrior(_Prior):
         self.names = list(dyn)
         self.boxes = np.array([object_bbox(o) for o in dyn.values()])  # left, right, bottom, top
         self.width, self.height = (float(v) for v in level.world.dims)
+        # The CDF of each object's y normal at the world's bottom and top (the truncation).
+        mu = (self.boxes[:, 2] + self.boxes[:, 3]) / 2
+        self._cdf_bounds = ndtr(-mu / self.sigma_y), ndtr((self.height - mu) / self.sigma_y)
 
     def _raw(self, n: int, rng: np.random.Generator) -> np.ndarray:
         k = rng.integers(0, len(self.boxes), size=n)
@@ -141,7 +144,7 @@ class ObjectPrior(_Prior):
         x = np.where((v < left) | (v > right), rng.normal(edge, sx), v)
         # y: normal around the centre, truncated to [0, height] by inverting its CDF.
         mu = (bottom + top) / 2
-        u = rng.uniform(ndtr(-mu / self.sigma_y), ndtr((self.height - mu) / self.sigma_y))
+        u = rng.uniform(self._cdf_bounds[0][k], self._cdf_bounds[1][k])
         y = mu + self.sigma_y * ndtri(np.clip(u, 1e-300, 1 - 1e-16))
         return np.column_stack([x, np.clip(y, 0.0, self.height)])
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..portable import log, seq_sum
 from .loading import DataError, Dataset, align_levels, with_guessing_capped
 from .outcomes import CURVE_MAX_X, PAPER_CONVENTIONS, Conventions, SampleOutcomes
 
@@ -44,7 +45,8 @@ def pearson_r(a: Sequence[float], b: Sequence[float]) -> float:
     a, b = np.asarray(a, float), np.asarray(b, float)
     if a.size < 2 or np.std(a) == 0 or np.std(b) == 0:
         return math.nan
-    return float(np.corrcoef(a, b)[0, 1])
+    # Not np.corrcoef: its dot products go through BLAS, whose summation order is the CPU's.
+    return float(_rowwise_r(a[None], b[None])[0])
 
 
 def auccess(curve: Sequence[float]) -> float:
@@ -52,7 +54,7 @@ def auccess(curve: Sequence[float]) -> float:
     sum_k w_k s_k / sum_k w_k with w_k = log(k + 1) - log(k), which weights early attempts most."""
     s = np.asarray(curve, float)
     k = np.arange(1, s.size + 1)
-    w = np.log(k + 1) - np.log(k)
+    w = log(k + 1) - log(k)
     return float((w * s).sum() / w.sum())
 
 
@@ -190,7 +192,7 @@ def _score(data: Dataset, levels: list[str], people: Dataset | None, conv: Conve
         cmp = dict(
             attempt_rmse=rmse(att, h_att),
             accuracy_rmse=rmse(acc, h_acc),
-            total_abcs=float(sum(r.abcs for r in rows)),
+            total_abcs=seq_sum(r.abcs for r in rows),
             r_attempts=pearson_r(att, h_att),
             r_accuracy=pearson_r(acc, h_acc),
         )

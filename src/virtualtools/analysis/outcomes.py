@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..portable import powi, seq_sum
+
 CURVE_MAX_X = 20  # curves are read at x = 1..20 (A1)
 MODEL_CAP = 10  # a model run has ten placements; an unsolved one counts 10 attempts (M2)
 TIME_LIMIT_MS = 120_000  # people's placements count in the first 120 s (H3)
@@ -119,12 +121,12 @@ class GuessingOutcomes:
     capped: bool = False
 
     def _survival(self, k: int) -> float:
-        return (1.0 - self.p) ** k
+        return powi(1.0 - self.p, k)
 
     def mean_attempts(self) -> float:
         cap = MODEL_CAP if self.capped else MODEL_CAP + 1
         # E[min(G, cap)] = sum_{k=0}^{cap-1} P(G > k) for G geometric on 1, 2, ...
-        return float(sum(self._survival(k) for k in range(cap)))
+        return seq_sum(self._survival(k) for k in range(cap))
 
     def accuracy(self) -> float:
         return 1.0 - self._survival(MODEL_CAP)
@@ -133,7 +135,7 @@ class GuessingOutcomes:
         xs = np.arange(1, max_x + 1)
         if self.capped:
             xs = np.minimum(xs, MODEL_CAP)
-        return 1.0 - (1.0 - self.p) ** xs
+        return 1.0 - powi(1.0 - self.p, xs)
 
     def resampled(self, rng: np.random.Generator, replicates: int, max_x: int = CURVE_MAX_X):
         """Closed form: nothing to resample, every replicate is the point value."""

@@ -26,6 +26,7 @@ import pandas as pd
 
 from ..analysis.metrics import auccess
 from ..errors import VirtualToolsError
+from ..portable import powi, seq_sum
 from .setups import Setups
 
 COLUMNS = ("setup", "fold", "level", "attempt", "tool", "x", "y", "outcome", "simulations")
@@ -68,12 +69,12 @@ def geometric_metrics(p: float) -> dict[str, float]:
     """The exact expected metrics of an agent whose every attempt succeeds independently with
     probability ``p`` (guessing with replacement): P(solved within k) = 1 - (1 - p)^k."""
     k = np.arange(1, 101)
-    s = 1.0 - (1.0 - p) ** k
+    s = 1.0 - powi(1.0 - p, k)
     return {
         "auccess10": auccess(s[:10]),
         "auccess100": auccess(s),
         "solved10": float(s[9]),
-        "attempts": float(sum((1.0 - p) ** j for j in range(10))),  # E[min(G, 10)]
+        "attempts": seq_sum(powi(1.0 - p, np.arange(10))),  # E[min(G, 10)]
         "sims_per_attempt": 0.0,
     }
 

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from .. import portable
 from ..errors import VirtualToolsError
 from ..world.level import PLACED, Level
 from ..world.objects import Ball, Block, Compound, Container, Goal, Poly, Segment
@@ -155,13 +156,13 @@ def trajectory_rows(
 ) -> np.ndarray:
     """Where each row's object ended (static objects where they are) and the placed tool, last row."""
     W, H = level.world.dims
-    diag = math.hypot(W, H)
+    diag = portable.hypot(W, H)
     out = np.zeros((max_objects + 1, len(TRAJECTORY_FEATURES)), dtype=np.float32)
     final = final or {}
 
     def fill(row: np.ndarray, start: tuple[float, float], end: tuple[float, float, float]) -> None:
         x, y, a = end
-        row[:] = (x / W, y / H, math.sin(a), math.cos(a), math.hypot(x - start[0], y - start[1]) / diag)
+        row[:] = (x / W, y / H, portable.sin(a), portable.cos(a), portable.hypot(x - start[0], y - start[1]) / diag)
 
     for i, (name, obj) in enumerate(rows(level)):
         start = initial.get(name)

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from PIL import Image, ImageColor, ImageDraw
 
+from .. import portable
 from ..world.level import Level
 from ..world.objects import Ball, Compound, Container, Goal, Poly, Segment, WorldObject
 
@@ -79,7 +80,7 @@ class Canvas:
     def thick_line(self, pts: Sequence[Vec], width: float, color: tuple[int, int, int]) -> None:
         """A polyline ``width`` world units thick: a quad per edge, a disc at each joint."""
         for (x1, y1), (x2, y2) in zip(pts, pts[1:]):
-            length = math.hypot(x2 - x1, y2 - y1) or 1.0
+            length = portable.hypot(x2 - x1, y2 - y1) or 1.0
             nx, ny = -(y2 - y1) / length * width / 2, (x2 - x1) / length * width / 2
             self.polygon([(x1 + nx, y1 + ny), (x2 + nx, y2 + ny), (x2 - nx, y2 - ny), (x1 - nx, y1 - ny)], color)
         for p in pts:
@@ -103,7 +104,10 @@ def draw_object(c: Canvas, obj: WorldObject, dynamic: bool) -> None:
         c.disc(obj.position, obj.radius, _blend(color, alpha))
         for k in range(3):  # three white dots, as the game draws balls
             a = k * 2 * math.pi / 3
-            dot = (obj.position[0] + 0.6 * obj.radius * math.cos(a), obj.position[1] + 0.6 * obj.radius * math.sin(a))
+            dot = (
+                obj.position[0] + 0.6 * obj.radius * portable.cos(a),
+                obj.position[1] + 0.6 * obj.radius * portable.sin(a),
+            )
             c.disc(dot, max(obj.radius * 0.13, 1.0), WHITE)
     elif isinstance(obj, Goal):
         gcol, galpha = rgb(obj.color, GOAL)

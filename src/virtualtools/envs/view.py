@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from .. import portable
 from ..errors import PlacementError, VirtualToolsError
 from ..world.level import PLACED, Level
 from ..world.noise import NoiseModel
@@ -36,7 +37,7 @@ class LevelView:
         self.image = scene_image(level, image_size)
         self.tool_images = tool_images(level, tool_image_size)
         self.objects, self.object_mask = F.object_features(level, max_objects)
-        self.diag = math.hypot(*level.world.dims)
+        self.diag = portable.hypot(*level.world.dims)
         self._initial: dict[str, tuple[float, float]] | None = None
         self._offsets: dict[str, tuple[float, float]] = {}
 

@@ -10,6 +10,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+from .. import portable
 from ..errors import VirtualToolsError
 from ..world import Level
 
@@ -46,9 +47,9 @@ def rect(x0: float, y0: float, x1: float, y1: float) -> list[list[float]]:
 
 def clockwise(points: Sequence[Pt]) -> list[list[float]]:
     """The points ordered clockwise (y up) around their mean; they must form a convex polygon."""
-    cx = sum(p[0] for p in points) / len(points)
-    cy = sum(p[1] for p in points) / len(points)
-    ordered = sorted(points, key=lambda p: -math.atan2(p[1] - cy, p[0] - cx))
+    cx = portable.seq_sum(p[0] for p in points) / len(points)
+    cy = portable.seq_sum(p[1] for p in points) / len(points)
+    ordered = sorted(points, key=lambda p: -portable.atan2(p[1] - cy, p[0] - cx))
     return [[_r(x), _r(y)] for x, y in ordered]
 
 
@@ -56,7 +57,10 @@ def regular(n: int, radius: float, centre: Pt = (0.0, 0.0)) -> list[list[float]]
     """A regular n-gon, clockwise (the original tools approximate circles this way)."""
     return clockwise(
         [
-            (centre[0] + radius * math.cos(2 * math.pi * k / n), centre[1] + radius * math.sin(2 * math.pi * k / n))
+            (
+                centre[0] + radius * portable.cos(2 * math.pi * k / n),
+                centre[1] + radius * portable.sin(2 * math.pi * k / n),
+            )
             for k in range(n)
         ]
     )

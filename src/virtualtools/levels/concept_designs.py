@@ -8,9 +8,9 @@ the designs here together with those in :mod:`.designs`.
 
 from __future__ import annotations
 
-import math
 from types import SimpleNamespace
 
+from .. import portable
 from .build import DegenerateLevel, Scene, clockwise, in_goal
 from .designs import DS, IL, MS, Design
 from .generators import catapult
@@ -20,8 +20,8 @@ Params = dict[str, float]
 
 def _slope_ball(s: Scene, x0: float, top: float, x1: float, foot: float, r: float, bx: float) -> None:
     """A red ball resting on the slope (x0, top)-(x1, foot), just touching it."""
-    ang = math.atan2(top - foot, x1 - x0)
-    s.ball("Ball", bx, top - (top - foot) * (bx - x0) / (x1 - x0) + r / math.cos(ang) + 0.5, r)
+    ang = portable.atan2(top - foot, x1 - x0)
+    s.ball("Ball", bx, top - (top - foot) * (bx - x0) / (x1 - x0) + r / portable.cos(ang) + 0.5, r)
 
 
 def prop_table(p: Params, tools) -> object:
@@ -60,8 +60,8 @@ def prevention(p: Params, tools) -> object:
     if 2 * br + 2 * r < p["pit_w"]:
         raise DegenerateLevel("pit-too-wide", "the red ball would fit beside the blue one")
     bx = 599 - br - p["blocker_in"]
-    ang = math.atan2(p["right_top"] - h, 599 - x2)
-    by = h + (p["right_top"] - h) * (bx - x2) / (599 - x2) + br / math.cos(ang) + 0.5
+    ang = portable.atan2(p["right_top"] - h, 599 - x2)
+    by = h + (p["right_top"] - h) * (bx - x2) / (599 - x2) + br / portable.cos(ang) + 0.5
     s.ball("Blocker", bx, by, br, color="blue")
     _slope_ball(s, 1, ltop, x0, h, r, 30)
     return s.level(tools, in_goal("Goal", "Ball"), "Get the red ball into the green area")

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from ..portable import atan2
 from .limits import MIN_AREA
 
 Vec = tuple[float, float]
@@ -40,7 +41,7 @@ def simple_convex_problem(poly: Sequence[Vec]) -> str | None:
             return f"turns the wrong way at vertex {(i + 1) % n}"
         if cross == 0 and dot < 0:
             return f"doubles back at vertex {(i + 1) % n}"
-        turning += math.atan2(cross, dot)
+        turning += atan2(cross, dot)
     if signed_area(poly) < MIN_AREA:
         return f"has no area (less than {MIN_AREA:g} px², limits.MIN_AREA)"
     if abs(turning + 2 * math.pi) > 1e-6:
@@ -63,8 +64,9 @@ def container_walls(points: Sequence[Vec], r: float) -> list[list[Vec]]:
             off.append((sign(-dy) * r, 0.0) if abs(dy) >= abs(dx) else (0.0, sign(dx) * r))
         else:
             p, q, s = points[i - 1], points[i], points[i + 1]
-            l1 = math.hypot(q[0] - p[0], q[1] - p[1]) or 1.0
-            l2 = math.hypot(s[0] - q[0], s[1] - q[1]) or 1.0
+            # as js/level.js computes them (not hypot), so that the signs below agree with it
+            l1 = math.sqrt((q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1])) or 1.0
+            l2 = math.sqrt((s[0] - q[0]) * (s[0] - q[0]) + (s[1] - q[1]) * (s[1] - q[1])) or 1.0
             nx = -(q[1] - p[1]) / l1 - (s[1] - q[1]) / l2
             ny = (q[0] - p[0]) / l1 + (s[0] - q[0]) / l2
             off.append((sign(nx) * r, sign(ny) * r))

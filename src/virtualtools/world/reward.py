@@ -17,6 +17,7 @@ import numbers
 from functools import lru_cache
 
 from ..errors import PlacementError
+from ..portable import seq_sum
 from .level import Level
 from .noise import NoiseModel
 from .outcome import Outcome
@@ -41,7 +42,7 @@ def _baseline_cached(key: str, noise: NoiseModel | None, runs: int, seed: int, l
     level = level_ref.level
     actions = [(None, (0.0, 0.0))] * runs
     outs = simulate_many(level, actions, noise, seeds=seed if noise else None)
-    return float(sum(o.min_distance for o in outs) / len(outs))
+    return seq_sum(o.min_distance for o in outs) / len(outs)  # not sum(): 3.12 compensates it
 
 
 class _LevelRef:

@@ -3,8 +3,7 @@ rolls down a ramp towards a gap; lay a tool across the gap so it rolls on to the
 
 from __future__ import annotations
 
-import math
-
+from ... import portable
 from ..build import DegenerateLevel, Scene, clockwise, in_goal
 from .base import Params, Template
 
@@ -30,9 +29,9 @@ def build(p: Params, tools) -> object:
     s.poly("Ramp", clockwise([(0, fh), (0, fh + rh), (rw, fh)]))
     s.box("RightGround", g1, 0, 599, fh)
     s.goal("Goal", 520, fh, 598, fh + 50)
-    ang = math.atan2(rh, rw)
+    ang = portable.atan2(rh, rw)
     bx = 25.0
-    s.ball("Ball", bx, fh + rh * (1 - bx / rw) + r / math.cos(ang) + 0.5, r)
+    s.ball("Ball", bx, fh + rh * (1 - bx / rw) + r / portable.cos(ang) + 0.5, r)
     return s.level(tools, in_goal("Goal", "Ball", 1), "Get the red ball into the green area")
 
 

@@ -4,6 +4,7 @@ to the cup."""
 
 from __future__ import annotations
 
+from ... import portable
 from ..build import DegenerateLevel, Scene, clockwise, in_goal
 from .base import Params, Template
 
@@ -35,11 +36,10 @@ def build(p: Params, tools) -> object:
         raise DegenerateLevel("cup-outside-world")
     s.goal("Goal", c0, fh, 598, fh + 40)
     # The ball starts on the slope, just touching it: it rolls as soon as the run starts.
-    import math
 
-    ang = math.atan2(rh, rw)
+    ang = portable.atan2(rh, rw)
     bx = 30.0
-    by = fh + rh * (1 - bx / rw) + r / math.cos(ang)
+    by = fh + rh * (1 - bx / rw) + r / portable.cos(ang)
     s.ball("Ball", bx, by + 0.5, r)
     return s.level(tools, in_goal("Goal", "Ball"), "Get the red ball into the green area")
 
