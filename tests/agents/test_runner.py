@@ -162,3 +162,22 @@ def test_a_sweep_recorded_before_a_parameter_existed_still_resumes(level_dir, re
     # Asking for another value of that parameter is another sweep.
     with pytest.raises(SweepError, match="differs in \\['config', 'resolved'\\]"):
         _sweep_with(level_dir, out, {"retry_counterfactuals": True})
+
+
+def test_a_sweep_records_its_versions_and_resumes_under_other_ones(level_dir, reference, tmp_path):
+    # Runs do not depend on numpy or Python (docs/agents.md, "Portable runs"): the versions are
+    # recorded for the reader, and a sweep started under other versions still resumes.
+    import numpy as np
+
+    out = tmp_path / "runs.csv"
+    _sweep(level_dir, out)
+    side = tmp_path / "runs.csv.meta.json"
+    meta = json.loads(side.read_text())
+    assert meta["versions"]["numpy"] == np.__version__ and meta["versions"]["engine"] == meta["engine"]
+    assert set(meta["versions"]) == {"virtualtools", "engine", "numpy", "python"}
+    meta["versions"] = {"virtualtools": "0.0.1", "engine": meta["engine"], "numpy": "1.26.0", "python": "3.10.0"}
+    side.write_text(json.dumps(meta))
+    data = out.read_bytes()
+    out.write_bytes(data[: data.rfind(b"\n", 0, len(data) - 1) + 1])  # the last run's last row cut
+    assert _sweep(level_dir, out, resume=True) == 1
+    assert out.read_bytes() == reference

@@ -23,7 +23,7 @@ import json
 import math
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -125,15 +125,19 @@ def candidates(per_tool: int = PER_TOOL, seed: int = 0) -> tuple[np.ndarray, np.
     return np.concatenate(slots), np.concatenate(pts)
 
 
-def outcomes(level: Any, per_tool: int = PER_TOOL, seed: int = 0, executor: Any = None) -> dict[str, np.ndarray]:
-    """Every candidate on ``level``: ``legal``, ``success``, ``reward`` (NaN where illegal); cached."""
+def outcomes(
+    level: Any, per_tool: int = PER_TOOL, seed: int = 0, executor: Any = None, *, cache: bool = True
+) -> dict[str, np.ndarray]:
+    """Every candidate on ``level``: ``legal``, ``success``, ``reward`` (NaN where illegal);
+    cached unless ``cache`` is False (then computed afresh and not stored)."""
     from ..world.reward import baseline_distance
     from ..world.simulate import check_many, simulate_many
 
     path = _key(level, "ranking").with_name(_key(level, "ranking").name + f"-n{per_tool}-s{seed}.npz")
     try:
-        with np.load(path) as z:
-            return {k: z[k] for k in ("legal", "success", "reward")}
+        if cache:
+            with np.load(path) as z:
+                return {k: z[k] for k in ("legal", "success", "reward")}
     except (OSError, ValueError, KeyError):
         pass
     slots, pts = candidates(per_tool, seed)
@@ -149,6 +153,8 @@ def outcomes(level: Any, per_tool: int = PER_TOOL, seed: int = 0, executor: Any 
     usable = math.isfinite(d0) and d0 > 0
     reward[idx] = np.where(success[idx], 1.0, (1.0 - dist / d0) if usable else 0.0)
     data = {"legal": legal, "success": success, "reward": reward}
+    if not cache:
+        return data
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
@@ -178,20 +184,24 @@ def ranking_log(
     people_levels: str | Path | None = None,
     executor: Any = None,
     progress: Callable[[str], None] | None = None,
+    folds: Sequence[int] | None = None,
+    cache: bool = True,
 ) -> pd.DataFrame:
-    """The cache-ranking baseline's attempt log on every fold of ``setup`` (``COLUMNS``)."""
+    """The cache-ranking baseline's attempt log on every fold of ``setup`` (or the ``folds``
+    given), in ``COLUMNS``; ``cache``: read and keep the candidates' outcomes in the cache."""
+    chosen = [f for f in setups.setup(setup) if folds is None or f.index in folds]
     names: dict[str, None] = {}
-    for f in setups.setup(setup):
+    for f in chosen:
         names.update(dict.fromkeys(f.train + f.test))
     table = {}
     for name in names:
         level = setups.level(name, people_levels)
-        table[name] = (level.tool_order, outcomes(level, per_tool, seed, executor))
+        table[name] = (level.tool_order, outcomes(level, per_tool, seed, executor, cache=cache))
         if progress:
             progress(name)
     slots, pts = candidates(per_tool, seed)
     rows = []
-    for f in setups.setup(setup):
+    for f in chosen:
         order = ranking(np.array([table[n][1]["reward"] for n in f.train]))
         for name in f.test:
             tools, o = table[name]

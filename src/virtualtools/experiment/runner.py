@@ -58,6 +58,22 @@ class Job:
     attempts: int
 
 
+def versions() -> dict[str, str]:
+    """What made a sweep, for its record: the package, the engine, numpy and Python."""
+    import platform
+
+    import numpy
+
+    from .. import __version__
+
+    return {
+        "virtualtools": __version__,
+        "engine": engine_version(),
+        "numpy": numpy.__version__,
+        "python": platform.python_version(),
+    }
+
+
 def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "config") -> Any:
     """The agent called ``name`` with ``config`` (SSUP parameters; the fitted ones where absent)."""
     if name == "guessing":
@@ -218,14 +234,17 @@ def run_sweep(
         if not resume:
             raise SweepError(f"{out} exists; pass --resume to continue it, or choose another file")
         old = _with_later_defaults(json.loads(side.read_text()), meta) if side.exists() else None
-        if old != meta:
-            diff = sorted(k for k in meta if old is None or old.get(k) != meta[k])
+        # The versions are a record, not a condition: runs do not depend on them (docs/agents.md,
+        # "Portable runs"), so a sweep resumes under a newer numpy or Python.
+        old_plan = {k: v for k, v in old.items() if k != "versions"} if isinstance(old, dict) else old
+        if old_plan != meta:
+            diff = sorted(k for k in meta if old_plan is None or old_plan.get(k) != meta[k])
             raise SweepError(f"{out}: cannot resume a different sweep (differs in {diff}; see {side.name})")
         good, done = _complete_prefix(out, attempts)
         with open(out, "r+b") as f:
             f.truncate(good)
     else:
-        side.write_text(json.dumps(meta, indent=1) + "\n")
+        side.write_text(json.dumps(meta | {"versions": versions()}, indent=1) + "\n")
         with open(out, "wb") as f:
             f.write(HEADER.encode())
             f.flush()
