@@ -127,8 +127,9 @@ def exp(x: Any) -> Any:
     a = np.asarray(x, dtype=float)
     tab = _tables()
     l1, l2, l3 = tab["l"]
-    big, small, bad = a > _EXP_MAX, a < _EXP_MIN, np.isnan(a)
-    v = np.where(big | small | bad, 0.0, a)
+    inside = (a <= _EXP_MAX) & (a >= _EXP_MIN)  # False for nan
+    plain = bool(inside.all())
+    v = a if plain else np.where(inside, a, 0.0)
     n = np.rint(v * tab["inv_step"])
     ni = n.astype(np.int64)
     j, m = ni & 1023, ni >> 10
@@ -136,18 +137,20 @@ def exp(x: Any) -> Any:
     r_hi, r_lo = _two_sum(v - n * l1, -(n * l2))
     r_lo = r_lo - n * l3
     r_hi, r_lo = _fast_two_sum(r_hi, r_lo)
-    # exp(r) - 1 for |r| <= ln2/2048: r + r^2/2 in double-double, the rest in double.
-    sq_hi, sq_lo = _two_prod(r_hi, r_hi)
-    tail = sq_hi * r_hi * (1.0 / 6.0 + r_hi * (1.0 / 24.0 + r_hi * (1.0 / 120.0)))
-    p_hi, e = _two_sum(r_hi, 0.5 * sq_hi)
-    p_lo = e + (r_lo + (0.5 * sq_lo + r_hi * r_lo + tail))
+    # exp(r) - 1 for |r| <= ln2/2048: r in double-double, the rest (< 6e-8) in double, whose
+    # rounding (< 2^-77 of the result) leaves a wrong rounding about once in 10^7 calls.
+    sq = r_hi * r_hi
+    rest = 0.5 * sq + sq * r_hi * (1.0 / 6.0 + r_hi * (1.0 / 24.0 + r_hi * (1.0 / 120.0)))
+    p_hi, e = _fast_two_sum(r_hi, rest)
+    p_lo = e + (r_lo + r_hi * r_lo)
     # 2^(j/1024) * (1 + p)
     t_hi, t_lo = tab["exp_hi"][j], tab["exp_lo"][j]
     q_hi, q_lo = _two_prod(t_hi, p_hi)
     s_hi, s_lo = _two_sum(t_hi, q_hi)
     y = s_hi + (s_lo + (q_lo + (t_lo + t_hi * p_lo + t_lo * p_hi)))
     y = np.ldexp(y, m.astype(np.int32))
-    y = np.where(big, np.inf, np.where(small, 0.0, np.where(bad, np.nan, y)))
+    if not plain:
+        y = np.where(inside, y, np.where(a > _EXP_MAX, np.inf, np.where(a < _EXP_MIN, 0.0, np.nan)))
     return _out(x, y)
 
 
@@ -155,15 +158,22 @@ def log(x: Any) -> Any:
     """The natural logarithm, correctly rounded (module note); log(0) = -inf, log(x < 0) = nan."""
     a = np.asarray(x, dtype=float)
     tab = _tables()
-    ok = np.isfinite(a) & (a > 0)
-    v = np.where(ok, a, 1.0)
-    sub = v < 2.2250738585072014e-308  # subnormal: scale up first (exactly)
-    v = np.where(sub, v * (2.0**54 * sub), v)
+    ok = (a >= 2.2250738585072014e-308) & (a <= 1.7976931348623157e308)  # positive, normal
+    plain = bool(ok.all())
+    if plain:
+        v, sub = a, None
+    else:
+        ok = np.isfinite(a) & (a > 0)
+        v = np.where(ok, a, 1.0)
+        sub = v < 2.2250738585072014e-308  # subnormal: scale up first (exactly)
+        v = np.where(sub, v * (2.0**54 * sub), v)
     f, e = np.frexp(v)  # v = f * 2^e, f in [0.5, 1)
     f, e = f * 2.0, e - 1  # f in [1, 2)
     high = f > 1.4142135623730951
     f = np.where(high, f * 0.5, f)
-    e = np.where(high, e + 1, e) - np.where(sub, 54, 0)
+    e = e + high
+    if sub is not None:
+        e = e - np.where(sub, 54, 0)
     jf = np.rint(f * 1024.0)
     c = jf / 1024.0
     d = f - c  # exact (Sterbenz)
@@ -184,7 +194,8 @@ def log(x: Any) -> Any:
     s1, e1 = _two_sum(ef * ln2_hi, c_hi)
     s2, e2 = _two_sum(s1, a_hi)
     y = s2 + (e1 + e2 + (ef * ln2_lo + c_lo + a_lo))
-    y = np.where(ok, y, np.where(a == 0, -np.inf, np.where(a == np.inf, np.inf, np.nan)))
+    if not plain:
+        y = np.where(ok, y, np.where(a == 0, -np.inf, np.where(a == np.inf, np.inf, np.nan)))
     return _out(x, y)
 
 

@@ -40,6 +40,7 @@ class MixturePolicy:
     max_sd: float = 600.0
     _index: dict[str, int] = field(init=False, repr=False)
     _log_bounds: tuple[float, float] = field(init=False, repr=False)
+    _derived: tuple[bytes, np.ndarray, np.ndarray] | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         self._index = {t: i for i, t in enumerate(self.tools)}
@@ -63,15 +64,23 @@ class MixturePolicy:
         )
         return cls(tools, np.zeros(len(tools)), mean, portable.log(np.maximum(sd, min_sd)), dims, min_sd)
 
+    def _sd_probs(self) -> tuple[np.ndarray, np.ndarray]:
+        """exp(log_sd) and softmax(w), in one exp call, kept until w or log_sd change."""
+        key = self.w.tobytes() + self.log_sd.tobytes()
+        if self._derived is None or self._derived[0] != key:
+            e = portable.exp(np.concatenate([self.log_sd.ravel(), self.w - self.w.max()]))
+            sd, ew = e[: self.log_sd.size].reshape(self.log_sd.shape), e[self.log_sd.size :]
+            self._derived = (key, sd, ew / ew.sum())
+        return self._derived[1].copy(), self._derived[2].copy()
+
     @property
     def probs(self) -> np.ndarray:
         """The tool probabilities, softmax(w)."""
-        e = portable.exp(self.w - self.w.max())
-        return e / e.sum()
+        return self._sd_probs()[1]
 
     @property
     def sd(self) -> np.ndarray:
-        return portable.exp(self.log_sd)
+        return self._sd_probs()[0]
 
     def log_prob(self, tool: str, pos: Sequence[float]) -> float:
         """log pi(tool, pos)."""
@@ -98,8 +107,8 @@ class MixturePolicy:
     def update(self, actions: Sequence[Action], rewards: Sequence[float], lr: float) -> None:
         """Eq. 2 for each (action, reward) in turn, with the Fisher scaling of the module's note."""
         for (tool, pos), r in zip(actions, rewards, strict=True):
-            sd = self.sd
-            gw, gm, gs = self.grad_log_prob(tool, pos, sd, self.probs)
+            sd, probs = self._sd_probs()
+            gw, gm, gs = self.grad_log_prob(tool, pos, sd, probs)
             self.w += lr * r * gw
             self.mean += lr * r * gm * (sd * sd)
             self.log_sd += lr * r * gs / 2

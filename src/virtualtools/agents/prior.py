@@ -26,6 +26,7 @@ scipy computes them, on exp and log that do not depend on the CPU).
 from __future__ import annotations
 
 from collections import OrderedDict
+from functools import lru_cache
 
 import numpy as np
 
@@ -67,6 +68,16 @@ def object_bbox(obj: WorldObject) -> tuple[float, float, float, float]:
 
 def _phi(z: np.ndarray) -> np.ndarray:
     return exp(-0.5 * z * z) / 2.5066282746310002  # sqrt(2 pi)
+
+
+@lru_cache(maxsize=1024)
+def _cdf_bounds(mu: tuple[float, ...], sigma_y: float, height: float) -> tuple[np.ndarray, np.ndarray]:
+    """ndtr at the world's bottom and top of each object's y normal (cached: every run of a
+    level builds its prior again)."""
+    m = np.array(mu)
+    lo, hi = ndtr(-m / sigma_y), ndtr((height - m) / sigma_y)
+    lo.flags.writeable = hi.flags.writeable = False
+    return lo, hi
 
 
 class _Prior:
@@ -133,7 +144,7 @@ class ObjectPrior(_Prior):
         self.width, self.height = (float(v) for v in level.world.dims)
         # The CDF of each object's y normal at the world's bottom and top (the truncation).
         mu = (self.boxes[:, 2] + self.boxes[:, 3]) / 2
-        self._cdf_bounds = ndtr(-mu / self.sigma_y), ndtr((self.height - mu) / self.sigma_y)
+        self._cdf_bounds = _cdf_bounds(tuple(mu.tolist()), self.sigma_y, self.height)
 
     def _raw(self, n: int, rng: np.random.Generator) -> np.ndarray:
         k = rng.integers(0, len(self.boxes), size=n)
