@@ -25,8 +25,7 @@ from rich.table import Table
 
 from common import level_files
 from virtualtools import load_level, portable
-from virtualtools.agents import SSUP, SSUPConfig, play, run_seed
-from virtualtools.agents import paramtune, policy, prior
+from virtualtools.agents import SSUP, SSUPConfig, paramtune, play, policy, prior, run_seed
 
 
 def _median_time(f, repeats: int) -> float:
@@ -82,7 +81,7 @@ def runs(n_runs: int) -> Table:
         for i in range(n_runs):
             seed = run_seed(0, name, i)
             timed = {}
-            for which in (("portable", "numpy") if i % 2 == 0 else ("numpy", "portable")):
+            for which in ("portable", "numpy") if i % 2 == 0 else ("numpy", "portable"):
                 t0 = time.perf_counter()
                 if which == "numpy":
                     with dispatched():
@@ -95,7 +94,8 @@ def runs(n_runs: int) -> Table:
             tot_old += timed["numpy"][0]
             ratios.append(timed["portable"][0] / timed["numpy"][0])
     table = Table(title=f"SSUP runs, {n_runs} per paper level, one core, both orders alternating")
-    for col in ("runs", "same placements", "median ratio", "ratio IQR", "total portable s", "total numpy s", "total ratio"):
+    cols = ("runs", "same placements", "median ratio", "ratio IQR", "total portable s", "total numpy s", "total ratio")
+    for col in cols:
         table.add_column(col, justify="right")
     q1, _, q3 = statistics.quantiles(ratios, n=4)
     table.add_row(
