@@ -46,6 +46,22 @@ def test_the_demo_compares_with_people_on_a_paper_level(tmp_path, tool_games):
     assert "people" in r.stdout
 
 
+def test_the_demo_compares_a_release_file_with_the_people_who_played_it(tmp_path, tool_games):
+    # The release's Launch_A.json is the level of the Launch_B trial (ENGINE-FIDELITY 3.2): people
+    # on it solved 98 % in 1.91 attempts; the Launch_A trial's 0.48 / 8.90 are another level's.
+    level = tool_games / "levels" / "Original" / "Launch_A.json"
+    humans = tool_games / "data" / "original_levels" / "humans" / "FullGameSuccessData.csv"
+    args = ["demo", "--level", str(level), "--humans", str(humans), "--runs", "1"]
+    r = vtools(*args, "--out", str(tmp_path / "d.png"))
+    assert r.returncode == 0, r.stderr
+    assert "SSUP on Launch_B" in r.stdout
+    people = next(line for line in r.stdout.splitlines() if "people" in line and "0." in line)
+    assert "46" in people and "0.98" in people and "1.91" in people, people
+    r = vtools(*args, "--no-launch-swap", "--out", str(tmp_path / "e.png"))
+    people = next(line for line in r.stdout.splitlines() if "people" in line and "0." in line)
+    assert "0.48" in people and "8.90" in people, people
+
+
 @pytest.mark.slow
 def test_check_suite_simulates_the_certified_placements():
     r = vtools("check-suite")

@@ -14,7 +14,7 @@ from .. import engine_version
 from ..cli_support import LAUNCH_SWAP_HELP, CliError, in_range, progress, writable_file
 from ..levels import SUITE_DIR
 from ..world import load_level, simulate
-from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT, find_level_files
+from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT, find_level_files, release_trial
 
 console = Console()
 DEFAULT_LEVEL = "Bridge_A"  # a bundled level on which runs differ: some solve at once, some search
@@ -28,7 +28,13 @@ def demo(
     humans: Annotated[
         Path | None, typer.Option(help="People's data (FullGameSuccessData.csv) to compare with, for a paper level")
     ] = None,
-    trial: Annotated[str | None, typer.Option(help="The level's name in --humans (default: the file's name)")] = None,
+    trial: Annotated[
+        str | None,
+        typer.Option(help="The level's name in --humans (default: the file's name, after the Launch swap)"),
+    ] = None,
+    launch_swap: Annotated[
+        bool, typer.Option("--launch-swap/--no-launch-swap", help=LAUNCH_SWAP_HELP)
+    ] = LAUNCH_SWAP_DEFAULT,
 ) -> None:
     """SSUP plays a level a few times: its attempts, people's where there are people's, and a
     picture of its placements and a solving trajectory."""
@@ -41,7 +47,8 @@ def demo(
         raise CliError(f"no level {level!r}: give a level file or one of the bundled levels {names}")
     writable_file(out)
     lv = load_level(path)
-    name = trial or lv.name or path.stem
+    # A release file is named after the trial people played on it (the Launch swap), as in run.
+    name = trial or release_trial(path.stem, launch_swap)
     people = None
     if humans is not None:
         from ..analysis.loading import read_people

@@ -34,7 +34,7 @@ from ..errors import LevelError, VirtualToolsError
 from ..levels.guessing import grid
 from ..world import Level, check_many, load_level
 from ..world.executors import resolve_executor
-from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT, find_level_files
+from ..world.files import LAUNCH_SWAP_DEFAULT, find_level_files, release_trial
 
 COLUMNS = ("Trial", "Idx", "AttemptNum", "TotalAttempts", "Tool", "PosX", "PosY")
 EXTRA = ("SuccessPlace", "Seed", "Simulations", "Engine")
@@ -143,7 +143,7 @@ def load_levels(paths: Sequence[str | Path], *, launch_swap: bool = LAUNCH_SWAP_
     if not by_stem:
         raise SweepError(f"no level files (*.json) in {', '.join(map(str, paths))}")
     # One trial per file: the swap renames, it never duplicates (a lone Launch_A.json is Launch_B).
-    trials = {(LAUNCH_SWAP.get(stem, stem) if launch_swap else stem): f for stem, f in by_stem.items()}
+    trials = {release_trial(stem, launch_swap): f for stem, f in by_stem.items()}
     return [(trial, load_level(f)) for trial, f in sorted(trials.items())]
 
 

@@ -16,6 +16,13 @@ LAUNCH_SWAP = {"Launch_A": "Launch_B", "Launch_B": "Launch_A"}
 LAUNCH_SWAP_DEFAULT = True
 
 
+def release_trial(stem: str, launch_swap: bool = LAUNCH_SWAP_DEFAULT) -> str:
+    """The trial name, in people's data, of the release's level file ``stem`` (and the file
+    stem of a trial: the swap is its own inverse). The one rule every command applies where a
+    release file meets people's data (run, demo, report, replay-humans, the replay viewer)."""
+    return LAUNCH_SWAP.get(stem, stem) if launch_swap else stem
+
+
 def find_level_files(paths: Iterable[str | Path], *, recursive: bool = True) -> dict[str, Path]:
     """Level files by stem from ``paths`` (files or folders, searched in order; the first file
     of a stem wins). Folders are searched recursively unless ``recursive`` is false.
