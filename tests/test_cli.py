@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from PIL import Image
@@ -198,3 +199,14 @@ def test_replay_humans_json_carries_the_engine(tmp_path):
     csv.write_text("ID,Trial\nS1,Nudge_A\n")
     assert_one_line_error(run("replay-humans", "--levels", SUITE_DIR, "--humans", csv), 1, "humans.csv", "column")
     assert_one_line_error(run("replay-humans", "--levels", SUITE_DIR, "--humans", tmp_path / "none.csv"), 1, "none.csv")
+
+
+def test_simulate_says_when_a_failure_came_to_rest_and_that_the_time_out_is_what_is_reported():
+    drop = Path(__file__).resolve().parents[1] / "docs" / "examples" / "drop.json"
+    r = run("simulate", drop, "--tool", "obj1", "--at", "100,500")
+    assert r.exit_code == 0, r.output
+    assert "everything at rest at t = 6.1 s" in " ".join(r.stdout.split()) and "20 s time-out" in r.stdout
+    r = run("simulate", drop, "--tool", "obj1", "--at", "100,500", "--full")
+    assert "failure at the 20 s time-out" in " ".join(r.stdout.split())
+    r = run("simulate", drop, "--tool", "obj1", "--at", "250,400")
+    assert "success at t = 4.7 s" in r.stdout

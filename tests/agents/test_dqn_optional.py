@@ -45,4 +45,4 @@ def test_without_torch_the_dqn_agent_is_refused_with_a_clear_error():
 
 def test_without_torch_train_dqn_says_how_to_get_it(tmp_path):
     r = _run(NO_TORCH + f"from virtualtools.cli import app\napp(['train-dqn', '--out', {str(tmp_path / 'm.pt')!r}])\n")
-    assert r.returncode == 2 and "needs PyTorch" in r.stderr
+    assert r.returncode == 1 and "needs PyTorch" in r.stderr  # a missing extra: the work failed

@@ -143,7 +143,7 @@ def test_a_level_the_agent_cannot_play_is_refused_before_the_sweep(tmp_path):
         capture_output=True,
         text=True,
     )
-    assert r.returncode == 2 and "no dynamic object" in r.stderr
+    assert r.returncode == 1 and "no dynamic object" in r.stderr  # a level error (README: 1)
     with pytest.raises(SweepError, match="nope.json: no such file or folder"):
         load_levels([tmp_path / "nope.json"])
 

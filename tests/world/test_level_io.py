@@ -111,9 +111,19 @@ def test_unknown_top_level_keys_are_kept():
             lambda d: d["world"]["objects"]["Ball"].update(type="Blob"),
             "world.objects.Ball.type: unknown object type 'Blob'",
         ),
-        (
+        (  # counter-clockwise: the message says how to fix it
             lambda d: d["world"]["objects"]["Box"].update(vertices=[[0, 0], [10, 0], [10, 10], [0, 10]]),
-            "world.objects.Box.vertices: polygon is not convex and clockwise",
+            "world.objects.Box.vertices: a polygon must be convex and clockwise (y up); this one is "
+            "counter-clockwise: list its vertices in the opposite order",
+        ),
+        (  # clockwise but concave
+            lambda d: d["world"]["objects"]["Box"].update(vertices=[[0, 0], [0, 10], [5, 5], [10, 10], [10, 0]]),
+            "this one is not convex: it turns the other way at vertex 2; split it into convex polygons",
+        ),
+        (  # a tool written as one polygon, without the list of polygons around it
+            lambda d: d["tools"].update(obj1=[[0, 0], [0, 10], [10, 10], [10, 0]]),
+            "tools.obj1: expected a list of polygons, got one polygon (a list of points): wrap it in one more "
+            "pair of brackets",
         ),
         (lambda d: d["world"]["gcond"].update(obj="Nobody"), "world.gcond.obj: no object named 'Nobody'"),
         (lambda d: d["world"]["gcond"].update(type="InGoalSomehow"), "world.gcond.type: unknown goal condition"),

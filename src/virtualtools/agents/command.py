@@ -76,7 +76,7 @@ def run_cmd(
             )
     except VirtualToolsError as e:
         console.print(f"[red]error:[/red] {e}")
-        raise typer.Exit(2) from None
+        raise typer.Exit(1) from None
     finally:
         close_shared()
     console.print(f"{n} run(s) played; {out} holds {len(lv) * runs} runs on {len(lv)} level(s)")
@@ -102,7 +102,7 @@ def guessing_stats_cmd(
         write_guessing_stats(rates, out)
     except VirtualToolsError as e:
         console.print(f"[red]error:[/red] {e}")
-        raise typer.Exit(2) from None
+        raise typer.Exit(1) from None
     finally:
         close_shared()
 
@@ -145,8 +145,8 @@ def train_dqn_cmd(
         torch.set_num_threads(threads)
         if device == "auto":
             device = "cuda" if torch.cuda.is_available() else "cpu"
-        elif device not in ("cpu", "cuda") and not device.startswith("cuda:"):
-            raise dqn.AgentError(f"--device is cpu, cuda, cuda:N or auto, got {device!r}")
+        elif device not in ("cpu", "cuda") and not device.startswith("cuda:"):  # a bad command line: 2
+            raise typer.BadParameter(f"--device is cpu, cuda, cuda:N or auto, got {device!r}", param_hint="--device")
         elif device != "cpu" and not torch.cuda.is_available():
             raise dqn.AgentError(f"--device {device}: torch sees no CUDA device here")
         names = [t.strip() for t in templates.split(",") if t.strip()]
@@ -183,7 +183,7 @@ def train_dqn_cmd(
         png = plot_training(res["log"], res["val"], out.with_suffix(".png"))
     except VirtualToolsError as e:
         console.print(f"[red]error:[/red] {e}")
-        raise typer.Exit(2) from None
+        raise typer.Exit(1) from None
     finally:
         from ..world.executors import close_shared
 
@@ -206,7 +206,7 @@ def plot_dqn_cmd(
         png = plot_regimes({str(p): load_checkpoint(p)[1] for p in checkpoints}, out, title)
     except VirtualToolsError as e:
         console.print(f"[red]error:[/red] {e}")
-        raise typer.Exit(2) from None
+        raise typer.Exit(1) from None
     console.print(f"wrote {png}")
 
 

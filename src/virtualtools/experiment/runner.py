@@ -32,6 +32,7 @@ from ..agents.prior import ObjectPrior
 from ..agents.ssup import SSUP, VARIANTS, SSUPConfig, variant
 from ..errors import LevelError, VirtualToolsError
 from ..levels.guessing import grid
+from ..levels.review import GRID_STEP, play_problems
 from ..world import Level, check_many, load_level
 from ..world.executors import resolve_executor
 from ..world.files import LAUNCH_SWAP_DEFAULT, find_level_files, release_trial
@@ -153,10 +154,12 @@ def check_playable(agent: str, trial: str, level: Level) -> None:
         ObjectPrior(level, 1.0, 1.0)  # raises when there is no dynamic object
     if agent == "dqn" and len(level.tool_order) != 3:
         raise AgentError(f"level {trial!r} has {len(level.tool_order)} tools; the DQN's tool head has 3")
-    pts = grid(20, 10)
-    for tool in level.tool_order:
-        if not any(c.legal for c in check_many(level, [(tool, p) for p in pts])):
-            raise AgentError(f"level {trial!r}: tool {tool!r} has no legal placement on a 20 px grid")
+    pts = grid(GRID_STEP, GRID_STEP // 2)
+    fits = {tool: any(c.legal for c in check_many(level, [(tool, p) for p in pts])) for tool in level.tool_order}
+    problems = play_problems(level, fits, GRID_STEP)
+    if problems:
+        # vtools check reports the same findings, in the same words (levels/review.py).
+        raise SweepError(f"level {trial!r} cannot be played: " + "; ".join(p.message for p in problems))
 
 
 def run_job(job: Job) -> str:

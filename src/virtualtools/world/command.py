@@ -15,6 +15,7 @@ from ..errors import VirtualToolsError
 from .files import find_level_files
 from .level import load_level
 from .objects import Container, Goal
+from .outcome import SAMPLE_DT
 from .simulate import simulate
 
 console = Console()
@@ -64,10 +65,16 @@ def simulate_cmd(
     if not out.legal:
         console.print(f"{level.name} {tool} at {at}: [yellow]illegal[/yellow] ({out.reason.value}: {out.blocker})")
         return
-    verdict = "[green]success[/green]" if out.success else "[red]failure[/red]"
-    console.print(
-        f"{level.name} {tool} at {at}: {verdict} at t = {out.time:.1f} s, min distance {out.min_distance:.2f} px"
-    )
+    if out.success:
+        when = f"[green]success[/green] at t = {out.time:.1f} s"
+    elif out.stopped_early:  # reported at the time-out, as the original does; say when it stopped
+        when = (
+            f"[red]failure[/red]: everything at rest at t = {out.steps * SAMPLE_DT:.1f} s, so the run stopped "
+            f"(reported at the {max_time:g} s time-out; --full runs on)"
+        )
+    else:
+        when = f"[red]failure[/red] at the {max_time:g} s time-out"
+    console.print(f"{level.name} {tool} at {at}: {when}, min distance {out.min_distance:.2f} px")
 
 
 def levels_cmd(

@@ -97,14 +97,23 @@ def convex_clockwise(v: Any, ctx: Ctx) -> tuple[Vec, ...]:
     poly = points(v, ctx, minimum=3)
     problem = simple_convex_problem(poly)
     if problem:
-        raise ctx.error(f"polygon is not convex and clockwise (y up): it {problem}")
+        raise ctx.error(f"a polygon must be convex and clockwise (y up); this one {problem}")
     return poly
 
 
 def polygons(v: Any, ctx: Ctx) -> tuple[tuple[Vec, ...], ...]:
     if not isinstance(v, list | tuple) or not v:
         raise ctx.error(f"expected a non-empty list of polygons, got {_show(v)}")
+    if all(_is_point(p) for p in v):  # one polygon where a list of them belongs
+        raise ctx.error(
+            "expected a list of polygons, got one polygon (a list of points): wrap it in one more pair of "
+            "brackets, [[[x, y], ...]]"
+        )
     return tuple(convex_clockwise(p, ctx.at(i)) for i, p in enumerate(v))
+
+
+def _is_point(p: Any) -> bool:
+    return isinstance(p, list | tuple) and len(p) == 2 and all(isinstance(c, int | float | str) for c in p)
 
 
 def name_list(v: Any, ctx: Ctx) -> tuple[str, ...]:

@@ -31,17 +31,27 @@ def simple_convex_problem(poly: Sequence[Vec]) -> str | None:
     clockwise at every vertex but winds twice, and chipmunk-js would accept it."""
     n = len(poly)
     turning = 0.0
+    crosses = []
     for i in range(n):
         (ax, ay), (bx, by), (cx, cy) = poly[i], poly[(i + 1) % n], poly[(i + 2) % n]
         ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
         if ux == 0 and uy == 0:
             return f"vertices {i} and {(i + 1) % n} coincide"
-        cross, dot = ux * vy - uy * vx, ux * vx + uy * vy
-        if cross > 0:
-            return f"turns the wrong way at vertex {(i + 1) % n}"
-        if cross == 0 and dot < 0:
+        crosses.append(ux * vy - uy * vx)
+        if crosses[-1] == 0 and ux * vx + uy * vy < 0:
             return f"doubles back at vertex {(i + 1) % n}"
-        turning += atan2(cross, dot)
+    left = [(i + 1) % n for i, c in enumerate(crosses) if c > 0]
+    if left and len(left) == sum(c != 0 for c in crosses):
+        return "is counter-clockwise: list its vertices in the opposite order"
+    if left:
+        return (
+            f"is not convex: it turns the other way at vertex {left[0]}; split it into convex polygons "
+            "(a Compound object takes a list of them)"
+        )
+    for i in range(n):
+        (ax, ay), (bx, by), (cx, cy) = poly[i], poly[(i + 1) % n], poly[(i + 2) % n]
+        ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
+        turning += atan2(ux * vy - uy * vx, ux * vx + uy * vy)
     if signed_area(poly) < MIN_AREA:
         return f"has no area (less than {MIN_AREA:g} px², limits.MIN_AREA)"
     if abs(turning + 2 * math.pi) > 1e-6:
