@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -80,3 +81,43 @@ def test_report_errors_name_the_file(tmp_path, files):
         app, ["report", "--humans", str(people), "--model", "noequals", "--out", str(tmp_path / "o")]
     )
     assert result.exit_code != 0 and "NAME=PATH" in result.output
+
+
+def test_a_new_level_gets_a_report_without_people(tmp_path):
+    # The cognitive scientist's path: a level of one's own, two agents on it, no people yet.
+    from virtualtools.experiment.runner import load_levels, run_sweep
+
+    drop = Path(__file__).resolve().parents[2] / "docs" / "examples" / "drop.json"
+    levels = load_levels([drop])
+    for agent in ("ssup", "guessing"):
+        run_sweep(agent, levels, 6, tmp_path / f"{agent}.csv", seed=0)
+    out = tmp_path / "report"
+    args = ["report", "--model", f"ssup={tmp_path / 'ssup.csv'}", "--model", f"guessing={tmp_path / 'guessing.csv'}"]
+    r = CliRunner().invoke(app, [*args, "--levels", str(drop), "--out", str(out), "--replicates", "50"])
+    assert r.exit_code == 0, r.output
+    md = (out / "report.md").read_text()
+    assert md.startswith("# Models (no people's data)")
+    assert "| Model | Avg attempts | Accuracy | AUCCESS |" in md and "RMSE" not in md
+    assert "| drop | ssup | guessing | 6/6 |" in md  # level by level, from the runs (Fisher, Mann-Whitney)
+    for png in ("levels.png", "curves_first_model.png", "curves_all_models.png", "placements_1.png"):
+        assert (out / "figures" / png).stat().st_size > 5000, png
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["people"] is False and [r["name"] for r in metrics["rows"]] == ["ssup", "guessing"]
+    assert metrics["pairs_per_level"][0]["fisher_p"] <= 1
+
+
+def test_on_the_papers_levels_the_papers_values_stand_beside_ours(tmp_path, tool_games):
+    humans = tool_games / "data" / "original_levels" / "humans" / "FullGameSuccessData.csv"
+    models = tool_games / "data" / "original_levels" / "models"
+    out = tmp_path / "r"
+    args = ["report", "--humans", str(humans), "--model", f"ssup_full={models / 'ssup_full.csv'}"]
+    args += ["--model", f"ablations_pri_phys={models / 'ablations_pri_phys.csv'}", "--out", str(out)]
+    r = CliRunner().invoke(app, [*args, "--replicates", "0"])
+    assert r.exit_code == 0, r.output
+    md = (out / "report.md").read_text()
+    assert "## Table 1 beside the paper's" in md
+    assert "| ssup_full | Full Model | 4.24 / 4.24 |" in md and "2.21 / 2.21" in md
+    # Table S1, re-aligned (alphabetical order, the Launch swap undone): the published runs give it back.
+    assert "| Basic | 0.063 / 0.063 |" in md and "| Launch_A | 0.121 / 0.121 |" in md
+    assert "| Falling_A | 0.261 / 0.261 |" in md
+    assert "Each model against ssup_full (paired over levels)" in md

@@ -26,7 +26,6 @@ def _pairs(values: list[str], option: str) -> dict[str, str]:
 
 
 def report(
-    humans: Annotated[Path, typer.Option("--humans", help="People's placements (FullGameSuccessData.csv format).")],
     model: Annotated[
         list[str],
         typer.Option(
@@ -37,6 +36,10 @@ def report(
         ),
     ],
     out: Annotated[Path, typer.Option("--out", help="Folder for report.md, report.html, metrics.json, figures/.")],
+    humans: Annotated[
+        Path | None,
+        typer.Option("--humans", help="People's placements (FullGameSuccessData.csv); none: the models on their own."),
+    ] = None,
     levels: Annotated[
         list[Path] | None,
         typer.Option(
@@ -64,7 +67,9 @@ def report(
         str, typer.Option("--abcs-norm", help=f"ABCS normalisation, one of {list(ABCS_NORMS)}.")
     ] = "paper",
 ) -> None:
-    """Table 1 (with bootstrap CIs), per-level table and the paper's figures, from run files."""
+    """Table 1 (with bootstrap CIs), per-level table and the paper's figures, from run files; with
+    --humans against people, without it the models on their own (tables, solution curves,
+    placement maps, and each model tested against the first)."""
     if abcs_norm not in ABCS_NORMS:
         raise typer.BadParameter(f"expected one of {list(ABCS_NORMS)}, got {abcs_norm!r}", param_hint="--abcs-norm")
     conventions = Conventions(strict_time_limit=strict_time_limit, guessing_capped=guessing_capped, abcs_norm=abcs_norm)

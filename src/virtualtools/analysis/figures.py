@@ -109,15 +109,19 @@ def accuracy_scatter(comparison: Comparison, models: Sequence[str] | None = None
 
 
 def cumulative_curves(comparison: Comparison, models: Sequence[str] | None = None) -> Figure:
-    """Fig. 8: share solved within x placements, people (black) vs models, one panel per level."""
+    """Fig. 8: share solved within x placements, people (black, where there are people's data)
+    vs models, one panel per level."""
     rows = _models(comparison, models)
     levels = comparison.levels
+    people = comparison.people
     nrows, ncols = _grid(len(levels), 5)
     fig = new_figure(2.3 * ncols, 2.0 * nrows + 0.5)
     axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)).ravel()
     xs = np.arange(0, CURVE_MAX_X + 1)
+    one = len(rows) == 1 and people is not None  # one model against people: its ABCS in the titles
     for ax, lvl in zip(axes, levels, strict=False):
-        ax.step(xs, np.r_[0.0, comparison.people.level(lvl).curve], where="post", color="black", lw=1.6, label="people")
+        if people is not None:
+            ax.step(xs, np.r_[0.0, people.level(lvl).curve], where="post", color="black", lw=1.6, label="people")
         for k, score in enumerate(rows):
             row = score.level(lvl)
             ax.step(
@@ -126,9 +130,14 @@ def cumulative_curves(comparison: Comparison, models: Sequence[str] | None = Non
                 where="post",
                 color=MODEL_COLORS[k % 8],
                 lw=1.1,
-                label=f"{score.name}" if len(rows) > 1 else f"{score.name} (ABCS {row.abcs:.3f})",
+                label=f"{score.name} (ABCS {row.abcs:.3f})" if one else score.name,
             )
-        ax.set_title(lvl if len(rows) > 1 else f"{lvl}  ABCS {score.level(lvl).abcs:.3f}", fontsize=8)
+        if one:
+            ax.set_title(f"{lvl}  ABCS {rows[0].level(lvl).abcs:.3f}", fontsize=8)
+        elif len(rows) == 1:
+            ax.set_title(f"{lvl}  solved {rows[0].level(lvl).accuracy:.0%}", fontsize=8)
+        else:
+            ax.set_title(lvl, fontsize=8)
         ax.set_xlim(0, CURVE_MAX_X)
         ax.set_ylim(0, 1.02)
         ax.axvline(10, color="0.85", lw=0.6, zorder=0)  # the models' 10-placement limit
@@ -136,11 +145,44 @@ def cumulative_curves(comparison: Comparison, models: Sequence[str] | None = Non
     for ax in axes[len(levels) :]:
         ax.set_visible(False)
     handles, labels = axes[0].get_legend_handles_labels()
-    if len(rows) == 1:
+    if one:
         labels = ["people", rows[0].name]
     fig.legend(handles, labels, loc="outside upper center", ncols=min(len(labels), 8), fontsize=8)
     fig.supxlabel("placements", fontsize=9)
     fig.supylabel("share solved", fontsize=9)
+    return fig
+
+
+def per_level_bars(comparison: Comparison) -> Figure:
+    """Each model's average attempts and accuracy per level, as grouped bars with their 95 %
+    CIs (the models on their own, without people)."""
+    rows, levels = comparison.models, comparison.levels
+    fig = new_figure(max(6.0, 0.45 * len(levels) * max(1, len(rows)) ** 0.5 + 2), 5.2)
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    x = np.arange(len(levels))
+    width = 0.8 / len(rows)
+    for k, score in enumerate(rows):
+        for ax, metric in ((top, "attempts"), (bottom, "accuracy")):
+            values = np.array([getattr(score.level(lvl), metric) for lvl in levels])
+            ax.bar(
+                x + (k - (len(rows) - 1) / 2) * width,
+                values,
+                width,
+                yerr=_err(score, levels, metric, values),
+                color=MODEL_COLORS[k % 8],
+                ecolor="0.4",
+                error_kw={"elinewidth": 0.7},
+                label=score.name,
+            )
+    top.set_ylabel("average attempts (an unsolved run counts 10)", fontsize=8)
+    top.set_ylim(0, 11.5)
+    bottom.set_ylabel("share solved", fontsize=8)
+    bottom.set_ylim(0, 1.05)
+    bottom.set_xticks(x, levels, rotation=45, ha="right", fontsize=8)
+    for ax in (top, bottom):
+        ax.tick_params(labelsize=7)
+    top.legend(fontsize=8, ncols=min(len(rows), 4))
+    fig.suptitle("Per level (bars: 95% CI)", fontsize=10)
     return fig
 
 

@@ -97,9 +97,11 @@ class Score:
 
 @dataclass
 class Comparison:
-    """People and models scored on the same levels: Table 1 (``rows``) and its inputs."""
+    """People and models scored on the same levels: Table 1 (``rows``) and its inputs. Without
+    people (``people`` None) the models are scored on their own: every column that compares
+    with people is NaN."""
 
-    people: Score
+    people: Score | None
     models: list[Score]
     levels: list[str]
     conventions: Conventions
@@ -109,7 +111,7 @@ class Comparison:
 
     @property
     def rows(self) -> list[Score]:
-        return [self.people, *self.models]
+        return [self.people, *self.models] if self.people is not None else list(self.models)
 
     def model(self, name: str) -> Score:
         for m in self.models:
@@ -119,7 +121,7 @@ class Comparison:
 
 
 def compare(
-    people: Dataset,
+    people: Dataset | None,
     models: Sequence[Dataset],
     *,
     conventions: Conventions = PAPER_CONVENTIONS,
@@ -127,35 +129,42 @@ def compare(
     seed: int | None = 0,
     levels: Sequence[str] | None = None,
 ) -> Comparison:
-    """Score ``models`` against ``people`` on the levels they all share (or ``levels``).
+    """Score ``models`` against ``people`` on the levels they all share (or ``levels``);
+    ``people`` None scores the models on their own, on the levels they share.
 
     Levels people played that a model lacks (FridgeMagnet in the published files) are left out
     of every row, with a note, so that all rows average over the same levels. ``replicates`` = 0
     skips the bootstrap.
     """
     if not models:
-        raise DataError("no model to compare with people")
-    aligned = [align_levels(people, with_guessing_capped(m, conventions.guessing_capped)) for m in models]
-    notes = list(people.notes) + [n for m in aligned for n in m.notes]
-    common = set(people.outcomes)
+        raise DataError("no model to compare with people" if people is not None else "no model to score")
+    capped = [with_guessing_capped(m, conventions.guessing_capped) for m in models]
+    aligned = [align_levels(people, m) for m in capped] if people is not None else capped
+    notes = (list(people.notes) if people is not None else []) + [n for m in aligned for n in m.notes]
+    common = set(people.outcomes) if people is not None else set(aligned[0].outcomes)
     for m in aligned:
         common &= set(m.outcomes)
+    sources = [people, *aligned] if people is not None else aligned
     if levels is not None:
-        missing = {m.source: sorted(set(levels) - set(m.outcomes)) for m in [people, *aligned]}
+        missing = {m.source: sorted(set(levels) - set(m.outcomes)) for m in sources}
         for source, lost in missing.items():
             if lost:
                 raise DataError(f"has no data for level(s) {lost}", path=source)
         common = set(levels)
     if not common:
         raise DataError(
-            "the model files share no level with each other and the people's file: "
+            "the model files share no level with each other"
+            + (" and the people's file: " if people is not None else ": ")
             + "; ".join(f"{m.source}: {m.levels[:6]}" for m in aligned)
         )
     chosen = sorted(common)
-    dropped = sorted(set(people.outcomes) - common)
-    if dropped:
-        notes.append(f"note: people's level(s) not scored (not in every model file): {dropped}")
-    people_score = _score(people, chosen, None, conventions)
+    for m in [people] if people is not None else aligned:
+        dropped = sorted(set(m.outcomes) - common)
+        if dropped and m is people:
+            notes.append(f"note: people's level(s) not scored (not in every model file): {dropped}")
+        elif dropped:
+            notes.append(f"note: {m.name}'s level(s) not scored (not in every model file): {dropped}")
+    people_score = _score(people, chosen, None, conventions) if people is not None else None
     model_scores = [_score(m, chosen, people, conventions) for m in aligned]
     comparison = Comparison(people_score, model_scores, chosen, conventions, notes, replicates, seed)
     if replicates > 0:
@@ -209,7 +218,7 @@ def _score(data: Dataset, levels: list[str], people: Dataset | None, conv: Conve
 
 # ----- bootstrap -------------------------------------------------------------------------------
 def _bootstrap(
-    comparison: Comparison, people: Dataset, models: list[Dataset], replicates: int, seed: int | None
+    comparison: Comparison, people: Dataset | None, models: list[Dataset], replicates: int, seed: int | None
 ) -> None:
     """Percentile 95% CIs: each replicate resamples participants within each level and each
     model's runs within each level (guessing is closed form and is not resampled)."""
@@ -221,6 +230,11 @@ def _bootstrap(
         per = [data.outcomes[lvl].resampled(rng, replicates, CURVE_MAX_X) for lvl in levels]
         return (np.stack([p[0] for p in per], 1), np.stack([p[1] for p in per], 1), np.stack([p[2] for p in per], 1))
 
+    if people is None:  # the models on their own: their own numbers' CIs only
+        for score, data in zip(comparison.models, models, strict=True):
+            att, acc, _ = draw(data)
+            _set_cis(score, levels, att, acc)
+        return
     h_att, h_acc, h_curve = draw(people)
     _set_cis(comparison.people, levels, h_att, h_acc)
     for score, data in zip(comparison.models, models, strict=True):

@@ -67,7 +67,7 @@ def tool_color(name: str, order: Sequence[str] = ()) -> str:
 
 
 def placement_maps(
-    people: Dataset,
+    people: Dataset | None,
     model: Dataset | None,
     levels: Mapping[str, Level],
     *,
@@ -76,13 +76,15 @@ def placement_maps(
     panel: float = 2.6,
 ) -> Figure:
     """One column per level in ``names`` (default: all of ``levels``), one row per kind in
-    ``which`` (``"first"``, ``"solving"``); people as points, the model as shaded density."""
+    ``which`` (``"first"``, ``"solving"``); people as points, the model as shaded density. Without
+    people (None), the model's placements are drawn as its density and as points."""
     names = list(names or levels)
     unknown = [w for w in which if w not in ROW_TITLES]
     if unknown:
         raise ValueError(f"which must name rows among {list(ROW_TITLES)}, got {unknown}")
-    if people.placements is None:
-        raise DataError("has no placements to map", path=people.source)
+    source = people if people is not None else model
+    if source is None or source.placements is None:
+        raise DataError("has no placements to map", path=None if source is None else source.source)
     fig = Figure(figsize=(panel * 1.2 * len(names), panel * len(which) + 0.6), dpi=100, layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(len(which), len(names), squeeze=False)
@@ -93,10 +95,13 @@ def placement_maps(
             draw_level(ax, level)
             if model is not None and model.placements is not None:
                 _density(ax, _select(model.placements, name, kind), level)
-            _points(ax, _select(people.placements, name, kind), level)
+            _points(ax, _select(source.placements, name, kind), level, small=people is None)
             ax.set_title(f"{name}: {ROW_TITLES[kind]}", fontsize=8)
         _tool_key(axes[0][j], level)
-    who = f"people (points) vs {model.name} (shading)" if model is not None else "people"
+    if people is None:
+        who = f"{model.name} (points and shading)"
+    else:
+        who = f"people (points) vs {model.name} (shading)" if model is not None else "people"
     fig.suptitle(f"Placements: {who}; colour = tool", fontsize=9)
     return fig
 
@@ -106,12 +111,12 @@ def _select(placements, level: str, kind: str):
     return rows[rows[kind]]
 
 
-def _points(ax, rows, level: Level) -> None:
+def _points(ax, rows, level: Level, small: bool = False) -> None:
     for tool, g in rows.groupby("tool"):
         ax.scatter(
             g["x"],
             g["y"],
-            s=12,
+            s=5 if small else 12,
             color=tool_color(str(tool), level.tool_order),
             edgecolors="black",
             linewidths=0.4,

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..analysis.paired import tests as _tests
 from .scoring import HEADLINE, LABELS, METRICS, LogError, Result
 
 
@@ -24,20 +25,6 @@ class PairedTest:
     diff: float
     t_p: float
     wilcoxon_p: float
-
-
-def _tests(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
-    from scipy import stats
-
-    d = b - a
-    if len(d) < 2 or np.allclose(d, 0):
-        return math.nan, math.nan  # no variation: neither test is defined
-    t_p = float(stats.ttest_rel(b, a).pvalue)
-    try:
-        w_p = float(stats.wilcoxon(b, a).pvalue)
-    except ValueError:
-        w_p = math.nan
-    return t_p, w_p
 
 
 def paired(a: Result, b: Result, metrics: tuple[str, ...] = METRICS) -> list[PairedTest]:
