@@ -82,9 +82,12 @@ def show(
     at: Annotated[str | None, typer.Option("--at", help="with --tool: the placement X,Y (world, y up)")] = None,
     gif: Annotated[bool, typer.Option("--gif", help="animate the placement's run (a GIF)")] = False,
     size: Annotated[int, typer.Option(callback=in_range(100, 2000), help="picture size in pixels")] = 400,
+    tools: Annotated[
+        bool, typer.Option("--tools/--no-tools", help="the three tools beside the scene, as in the game")
+    ] = True,
 ) -> None:
-    """Render one level to a PNG; with --tool and --at, the placement and its trajectory
-    (--gif: an animation of the run)."""
+    """Render one level to a PNG, with its three tools beside it as the game's panel shows them;
+    with --tool and --at, the placement and its trajectory (--gif: an animation of the run)."""
     from ..render import animate_trajectory, render_level, render_trajectory  # noqa: PLC0415
     from ..world import load_level, simulate  # noqa: PLC0415
 
@@ -96,7 +99,7 @@ def show(
     lv = load_level(level)
     target = writable_file(out or level.with_suffix(".gif" if gif else ".png"))
     if tool is None:
-        render_level(lv, target, size=size, title=lv.name)
+        render_level(lv, target, size=size, title=lv.name, tools=tools)
     else:
         outcome = simulate(lv, tool, pos, path=True)
         draw = animate_trajectory if gif else render_trajectory

@@ -77,6 +77,11 @@ def draw_level(
     return ax
 
 
+PANEL = 150  # px: the original's tool strip beside the 600-px scene (ORIGINAL-SEMANTICS, drawWorldWithTools)
+TOOL_BOX = 96  # px: each tool's box in it, at x = 630 and y = 137 + 110 i from the top
+BOX_COLORS = ("magenta", "gold", "cyan")  # the original's box borders (magenta, yellow, cyan)
+
+
 def render_level(
     level: Level,
     path: str | Path | None = None,
@@ -85,14 +90,20 @@ def render_level(
     title: str | None = None,
     placement: tuple[str, Sequence[float]] | None = None,
     state: State | None = None,
+    tools: bool = False,
 ) -> bytes:
-    """Render ``level`` to a ``size`` x ``size`` PNG and return its bytes (also written to
-    ``path`` when given)."""
+    """Render ``level`` to a PNG ``size`` px high (and as wide, or wider by the tool panel) and
+    return its bytes (also written to ``path`` when given). ``tools``: the three tools beside the
+    scene in their boxes, at the scene's scale, as the original game's panel shows them."""
     dpi = 100
-    fig = Figure(figsize=(size / dpi, size / dpi), dpi=dpi)
+    width, height = level.world.dims
+    wide = (width + PANEL) / width if tools else 1.0
+    fig = Figure(figsize=(size * wide / dpi, size / dpi), dpi=dpi)
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0, 0, 1, 1))
+    ax = fig.add_axes((0, 0, 1 / wide, 1))
     draw_level(ax, level, placement=placement, state=state)
+    if tools:
+        draw_tool_panel(fig.add_axes((1 / wide, 0, 1 - 1 / wide, 1)), level)
     if title:
         ax.text(0.5, 0.98, title, transform=ax.transAxes, ha="center", va="top", fontsize=9)
     buf = io.BytesIO()
@@ -152,6 +163,35 @@ def _thick_line(ax: Axes, pts: Sequence[Vec], width: float, color: Any, z: float
         _polygon(ax, [(x1 + nx, y1 + ny), (x2 + nx, y2 + ny), (x2 - nx, y2 - ny), (x1 - nx, y1 - ny)], color, zorder=z)
     for p in pts:
         ax.add_patch(Circle(p, width / 2, facecolor=color, edgecolor="none", zorder=z))
+
+
+def draw_tool_panel(ax: Axes, level: Level) -> Axes:
+    """The level's tools in the original's panel: a strip PANEL px wide beside the scene, one
+    TOOL_BOX-px box per tool (in ``toolNames`` order, bordered as the original borders them),
+    each tool drawn at the scene's scale around its placement point at the box's centre (a tool
+    larger than its box is scaled down to fit, and says so), its name under it."""
+    height = level.world.dims[1]
+    ax.add_patch(Polygon([(0, 0), (0, height), (PANEL, height), (PANEL, 0)], closed=True, color="#eeeeee", zorder=0))
+    for i, name in enumerate(level.tool_order):
+        left, top = 30.0, height - 137.0 - 110.0 * i
+        bottom = top - TOOL_BOX
+        box = [(left, bottom), (left, top), (left + TOOL_BOX, top), (left + TOOL_BOX, bottom)]
+        ax.add_patch(Polygon(box, closed=True, facecolor="white", edgecolor=BOX_COLORS[i % 3], lw=2, zorder=1))
+        polys = _tool_polys(level, name)
+        reach = max(abs(c) for p in polys for v in p for c in v)
+        k = min(1.0, (TOOL_BOX / 2 - 3) / reach) if reach else 1.0
+        cx, cy = left + TOOL_BOX / 2, bottom + TOOL_BOX / 2
+        for p in polys:
+            _polygon(ax, [(cx + k * x, cy + k * y) for x, y in p], TOOL_COLOR, zorder=2)
+        label = name if k == 1.0 else f"{name} (drawn at {k:.0%})"
+        ax.text(cx, bottom - 6, label, ha="center", va="top", fontsize=7, zorder=3)
+    ax.set_xlim(0, PANEL)
+    ax.set_ylim(0, height)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for side in ax.spines.values():
+        side.set_visible(False)
+    return ax
 
 
 def _draw_tool_legend(ax: Axes, level: Level) -> None:
