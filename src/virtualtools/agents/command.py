@@ -210,7 +210,49 @@ def plot_dqn_cmd(
     console.print(f"wrote {png}")
 
 
+def explain_cmd(
+    level: Annotated[Path, typer.Option("--level", help="The level file")],
+    agent: Annotated[str, typer.Option(help="ssup, prior_sim, prior_update or sim_update")] = "ssup",
+    seed: Annotated[int, typer.Option(min=0, help="The sweep's seed (as vtools run --seed)")] = 0,
+    run: Annotated[int, typer.Option(min=0, help="The run's index in that sweep (its Idx)")] = 0,
+    config: Annotated[Path | None, typer.Option(help="SSUP parameters (JSON or TOML; fitted where absent)")] = None,
+    out: Annotated[Path | None, typer.Option(help="The picture (PNG); default LEVEL-explain.png")] = None,
+    gif: Annotated[bool, typer.Option("--gif", help="Also animate it, beside the picture (.gif)")] = False,
+    launch_swap: Annotated[bool, typer.Option(help=LAUNCH_SWAP_HELP)] = LAUNCH_SWAP_DEFAULT,
+) -> None:
+    """What SSUP thought in one run (Figs. 3-4): for each placement, the proposals it imagined with
+    their rewards, its policy per tool before and after the update, the counterfactuals, and the
+    placement taken. The run is the one vtools run --seed SEED writes as Idx RUN."""
+    from ..cli_support import writable_file
+    from ..experiment.runner import check_playable, load_config
+    from ..world import load_level
+    from ..world.files import release_trial
+    from .explain import animate_explanation, draw_explanation, explain
+    from .ssup import VARIANTS, SSUPConfig
+
+    if agent not in VARIANTS:
+        raise typer.BadParameter(f"explain plays SSUP and its ablations: {sorted(VARIANTS)}", param_hint="--agent")
+    lv = load_level(level)
+    trial = release_trial(level.stem, launch_swap)
+    check_playable(agent, trial, lv)
+    params = SSUPConfig.fitted().to_dict() | (load_config(config) if config else {})
+    target = writable_file(out or level.with_name(f"{level.stem}-explain.png"))
+    expl = explain(lv, trial, agent=agent, seed=seed, run=run, config=SSUPConfig.from_dict(params, str(config)))
+    for step in expl.steps:
+        tool, (x, y) = step.action
+        verdict = "solved" if step.success else f"reward {step.reward:+.3f}"
+        typer.echo(
+            f"placement {step.index}: {tool} at ({x:.1f}, {y:.1f}) -> {verdict}; {len(step.proposals)} proposals "
+            f"imagined, taken as {step.why}; {len(step.counterfactuals)} counterfactuals"
+        )
+    draw_explanation(expl, target)
+    typer.echo(str(target))
+    if gif:
+        typer.echo(str(animate_explanation(expl, target.with_suffix(".gif"))))
+
+
 def register(app: typer.Typer) -> None:
+    app.command("explain")(explain_cmd)
     app.command("run")(run_cmd)
     app.command("guessing-stats")(guessing_stats_cmd)
     app.command("train-dqn")(train_dqn_cmd)

@@ -114,6 +114,11 @@ class MixturePolicy:
             self.log_sd += lr * r * gs / 2
             self._clamp()
 
+    def snapshot(self) -> dict[str, object]:
+        """The tools, their probabilities, means and sds now (copies: for a trace of the run)."""
+        sd, probs = self._sd_probs()
+        return {"tools": list(self.tools), "probs": probs, "mean": self.mean.copy(), "sd": sd}
+
     def sample(self, rng: np.random.Generator, n: int = 1) -> list[Action]:
         """``n`` raw draws (legality is the caller's business)."""
         ts = rng.choice(len(self.tools), size=n, p=self.probs)

@@ -78,6 +78,9 @@ Action = tuple[str, tuple[float, float]]
 # Learning the internal model from an observed failure: (action, real outcome with its path)
 # -> (the level to simulate on from now on, imagined simulations the learning cost).
 Learner = Callable[[Action, Outcome], tuple[Level, int]]
+# What a run thought, for ``vtools explain`` (agents/explain.py): trace(kind, **data) is called with
+# "init", "policy", "proposal", "place" and "counterfactual" events; it changes nothing in the run.
+Trace = Callable[..., None]
 POLICY_ROUNDS = 8  # batches of policy draws before a proposal falls back to the prior (note 7)
 FITTED_FILE = Path(__file__).with_name("ssup_fitted.json")  # the configuration fitted to people
 
@@ -195,13 +198,16 @@ def run_ssup(
     *,
     executor: Any = None,
     learn: Learner | None = None,
+    trace: Trace | None = None,
 ) -> None:
     """Algorithm S1 on ``env.level`` until solved or out of attempts. ``executor`` runs the
     imagined simulations (this process by default); it changes the speed, never the run.
+    ``trace`` is told what the model imagines, places and learns (``Trace``).
 
     ``learn`` (the parameter-tuning model, paramtune.py) is called after every failed
     placement that leaves attempts; the level it returns replaces the internal model's level
     for every later imagined simulation (legality is always the real level's)."""
+    note: Trace = trace or (lambda kind, **data: None)
     level: Level = env.level
     sim_level = level  # what the internal model simulates (changed only by ``learn``)
     tools = level.tool_order
@@ -233,12 +239,14 @@ def run_ssup(
     r_init = imagine(init)
     used += len(init) * cfg.n_sims
     memory.update(zip(init, r_init))
+    note("init", actions=init, rewards=r_init)
     # Initialise the policy from those points, then a policy-gradient step on them.
     policy = None
     if cfg.use_update:
         points = {t: np.array([p for tt, p in init if tt == t]) for t in tools}
         policy = MixturePolicy.from_points(points, level.world.dims)
         policy.update(init, r_init, cfg.learning_rate)
+        note("policy", when="start", policy=policy.snapshot())
 
     def best_untried() -> Action | None:
         """The best imagined action not yet tried (the earliest of equals)."""
@@ -265,10 +273,11 @@ def run_ssup(
             out[i] = a
         return out  # type: ignore[return-value]
 
-    def act(a: Action, thoughts: list[tuple[Action, float]]) -> None:
+    def act(a: Action, thoughts: list[tuple[Action, float]], why: str) -> None:
         """Try a in the world; if it fails, imagine the other tools there and update."""
         nonlocal used, sim_level, base_d
         out, r = env.act(a[0], a[1], simulations=used)
+        note("place", action=a, reward=r, success=bool(out.success), outcome=out, why=why, simulations=used)
         tried.add(a)
         if out.success or env.done:
             return
@@ -287,17 +296,19 @@ def run_ssup(
             if cfg.retry_counterfactuals:  # note 11
                 tried.difference_update(others)
             cf = list(zip(others, r_cf))
+            note("counterfactual", actions=others, rewards=r_cf)
         # ... and update the policy on the thoughts, the real action and those (note 4).
         if cfg.use_update:
             updates = thoughts + [(a, r)] + cf
             policy.update([u for u, _ in updates], [v for _, v in updates], cfg.learning_rate)
+            note("policy", when="after", policy=policy.snapshot())
 
     while not env.done:
         if not cfg.use_simulator:
             # Prior + Updating: the best initial point first, then every proposal is tried in
             # the world (note 9).
             first = best_untried() if not tried else None
-            act(first or propose(1)[0], [])
+            act(first or propose(1)[0], [], "the best initial point" if first else "a policy draw")
             continue
         # Sample up to n_iters proposals, epsilon-greedy between prior and policy; estimate
         # each one's noisy reward with the internal model (the policy is fixed until the next
@@ -313,11 +324,14 @@ def run_ssup(
             used += cfg.n_sims
             memory.setdefault(a, r)
             thoughts.append((a, r))
+            note("proposal", action=a, reward=r)
             if r > cfg.threshold:  # good enough: try it
                 chosen = a
                 break
+        why = f"imagined reward over T = {cfg.threshold:g}"
         if chosen is None and not cfg.use_update:  # Prior + Simulator: a random action (note 8)
-            chosen = prior.sample_actions(1, rng)[0]
+            chosen, why = prior.sample_actions(1, rng)[0], "a random prior action"
         elif chosen is None:  # n_iters proposals without acting: best imagined action not yet tried
-            chosen = best_untried() or propose(1)[0]
-        act(chosen, thoughts)
+            best = best_untried()
+            chosen, why = (best, "the best imagined action not yet tried") if best else (propose(1)[0], "a proposal")
+        act(chosen, thoughts, why)

@@ -21,12 +21,11 @@ from scipy.stats import gaussian_kde
 
 from ..errors import LevelError
 from ..render import draw_level
+from ..render.scene import EXTRA_TOOL_COLORS, TOOL_COLORS, tool_color  # noqa: F401 (re-exported)
 from ..world import Level, load_level
 from ..world.files import LAUNCH_SWAP, trial_level_files
 from .loading import DataError, Dataset
 
-TOOL_COLORS = {"obj1": "#ff7f0e", "obj2": "#9467bd", "obj3": "#17becf"}
-EXTRA_TOOL_COLORS = ["#8c564b", "#e377c2", "#bcbd22"]
 # One definition for the whole package (world/files.py); kept here under its old name.
 PUBLISHED_LAUNCH_SWAP = LAUNCH_SWAP
 ROW_TITLES = {"first": "first placement", "solving": "solving placement"}
@@ -57,13 +56,6 @@ def load_levels(files: Mapping[str, Path], names: Iterable[str]) -> dict[str, Le
     if missing:
         raise DataError(f"no level file for trial(s) {missing}; level files found: {sorted(files)[:25]}")
     return {n: load_level(files[n]) for n in names}
-
-
-def tool_color(name: str, order: Sequence[str] = ()) -> str:
-    if name in TOOL_COLORS:
-        return TOOL_COLORS[name]
-    i = list(order).index(name) if name in order else abs(hash(name))
-    return EXTRA_TOOL_COLORS[i % len(EXTRA_TOOL_COLORS)]
 
 
 def placement_maps(

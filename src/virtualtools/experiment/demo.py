@@ -65,9 +65,8 @@ def draw_demo(result: DemoResult, out: Path) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from ..analysis.placement_maps import tool_color
     from ..render.motion import draw_paths
-    from ..render.scene import draw_level
+    from ..render.scene import draw_level, tool_color
 
     level = result.level
     fig = Figure(figsize=(10, 5.3), dpi=100)

@@ -30,6 +30,17 @@ DYNAMIC_COLOR = "blue"
 BLOCK_COLOR = "grey"
 TOOL_COLOR = "blue"
 GOAL_COLOR = "green"
+# Each tool's colour wherever placements of different tools are told apart (maps, demo, explain).
+TOOL_COLORS = {"obj1": "#ff7f0e", "obj2": "#9467bd", "obj3": "#17becf"}
+EXTRA_TOOL_COLORS = ["#8c564b", "#e377c2", "#bcbd22"]
+
+
+def tool_color(name: str, order: Sequence[str] = ()) -> str:
+    """The colour of tool ``name`` (by its place in ``order`` when it is not obj1-obj3)."""
+    if name in TOOL_COLORS:
+        return TOOL_COLORS[name]
+    i = list(order).index(name) if name in order else abs(hash(name))
+    return EXTRA_TOOL_COLORS[i % len(EXTRA_TOOL_COLORS)]
 
 
 def draw_level(
