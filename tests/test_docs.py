@@ -120,6 +120,8 @@ def _runnable(command: str) -> list[str] | None:
     tokens = _tokens(command)
     if not tokens or tokens[0] not in FAST or any(t.isupper() or "$" in t for t in tokens):
         return None
+    if tokens[0] != "--version" and len(tokens) < 2:
+        return None  # a command named in prose, not a command line
     argv = []
     for i, t in enumerate(tokens):
         prev = tokens[i - 1] if i else ""
