@@ -48,7 +48,10 @@ class Served:
         words[words.index("--port") + 1] = str(self.port)
         self.url = f"http://127.0.0.1:{self.port}"
         self.proc = subprocess.Popen(words, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        line = self.proc.stdout.readline()  # "admin: http://HOST:PORT/admin?token=TOKEN"
+        # It prints the design, a participant link and "admin: http://HOST:PORT/admin?token=TOKEN".
+        lines = [self.proc.stdout.readline() for _ in range(3)]
+        assert lines[0].startswith("experiment ") and "participant link: http://" in lines[1], lines
+        line = lines[2]
         assert "token=" in line, (line, self.proc.stderr.read() if self.proc.poll() is not None else "")
         self.token = line.strip().split("token=", 1)[1]
         for _ in range(600):

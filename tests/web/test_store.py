@@ -141,20 +141,19 @@ def test_refusals_name_what_is_wrong(store):
             404,
             "unknown level",
         ),
-        (
-            {
-                "seq": 0,
-                "type": "placement",
-                "payload": {"level": "Playground", "tool": "obj1", "x": 300, "y": 400, "legal": True},
-            },
-            409,
-            "level",
-        ),
-        ({"seq": 0, "type": "instructions_done"}, 409, "consent"),
     ]
     for ev, want, word in cases:
         status, body = t.event(p.sid, p.token, ev)
         assert status == want and word in body["detail"], (ev, status, body)
+    # Out of step with the session (a stale page's click, a stage's event out of its stage): a
+    # participant's action, so stored all the same, not applied, and the acknowledgement says why.
+    stale = {"level": "Playground", "tool": "obj1", "x": 300, "y": 400, "legal": True}
+    status, body = t.event(p.sid, p.token, {"seq": 0, "type": "placement", "payload": stale})
+    assert status == 200 and body["stored"] and body["accepted"] is False and body["out_of_step"]
+    assert "the session is at level" in body["reason"] or "stage" in body["reason"], body
+    status, body = t.event(p.sid, p.token, {"seq": 1, "type": "instructions_done"})
+    assert status == 200 and body["accepted"] is False and "consent" in body["reason"]
+    assert p.state()["stage"] == "consent" and p.state()["next_seq"] == 2
     # Another participant's session.
     status, body = t.event(p.sid, other.token, {"seq": 0, "type": "heartbeat"})
     assert status == 403 and "token" in body["detail"]
@@ -196,9 +195,10 @@ def test_codes_for_no_consent_withdrawal_and_failed_practice(store):
     assert c.advance()["status"] == "screened_out"
     codes = {x.sid: t.complete(x.sid, x.token, x.seq)[1]["code"] for x in (a, b, c)}
     assert [codes[a.sid], codes[b.sid], codes[c.sid]] == ["C0NOCONSENT", "C2WITHDRAWN", "C3SCREENED"]
-    # After the end only context events are accepted.
+    # After the end only context events are accepted; others are stored, out of step, unapplied.
     assert b.send("heartbeat")["accepted"]
-    assert t.event(b.sid, b.token, {"seq": b.seq, "type": "instructions_done"})[0] == 409
+    status, body = t.event(b.sid, b.token, {"seq": b.seq, "type": "instructions_done"})
+    assert status == 200 and body["accepted"] is False and "ended" in body["reason"]
 
 
 def test_deleting_a_participant_leaves_an_audit_record(store):
@@ -269,7 +269,7 @@ def test_the_migrations_build_exactly_the_models_schema(db_url):
         migrate(engine)  # a second run finds nothing to do
         with engine.connect() as conn:
             assert compare_metadata(MigrationContext.configure(conn), Base.metadata) == []
-            assert conn.execute(sa.text("select version_num from alembic_version")).scalar() == "0002"
+            assert conn.execute(sa.text("select version_num from alembic_version")).scalar() == "0003"
     finally:
         engine.dispose()
 
@@ -292,11 +292,11 @@ def test_two_servers_on_one_database_agree_on_every_session(db_url, quick_experi
         ta = StoreTransport(a)
         # Server a: seq 3 is used (by a different event), seq 5 is a placement after the end.
         status, body = ta.event(pa.sid, pa.token, {"seq": 3, "type": "heartbeat", "payload": {}})
-        assert status == 409 and "already used" in body["detail"]
+        assert status == 409 and "already used" in body["detail"] and body["expected"] == 5
         status, body = ta.event(pa.sid, pa.token, {"seq": 5, "type": "placement", "payload": p, "client_ms": 300})
-        assert status == 409 and "ended" in body["detail"]
+        assert status == 200 and body["accepted"] is False and "ended" in body["reason"]  # stored, not applied
         # A context event is still accepted, and a replay of b's event gets b's acknowledgement.
-        assert ta.event(pa.sid, pa.token, {"seq": 5, "type": "heartbeat", "payload": {}})[0] == 200
+        assert ta.event(pa.sid, pa.token, {"seq": 6, "type": "heartbeat", "payload": {}})[0] == 200
         status, ack = ta.event(pa.sid, pa.token, {"seq": 3, "type": "placement", "payload": p, "client_ms": 200})
         assert status == 200 and ack["seq"] == 3
         q = "select e.seq, p.attempt from placements p join events e on e.id = p.event_id order by e.seq"

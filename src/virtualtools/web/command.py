@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import copy
 import gc
 import os
 import secrets
+import socket
 from pathlib import Path
 from typing import Annotated
 
@@ -21,8 +23,12 @@ def serve(
     port: Annotated[int, typer.Option(help="Port to listen on")] = 8000,
     host: Annotated[str, typer.Option(help="Address to listen on")] = "127.0.0.1",
     admin_token: Annotated[str | None, typer.Option(envvar="VTOOLS_ADMIN_TOKEN", help="Token for /admin")] = None,
+    access_log: Annotated[bool, typer.Option("--access-log", help="Log every request on stderr")] = False,
 ) -> None:
-    """Serve the browser experiment: the game page at /, the admin at /admin."""
+    """Serve the browser experiment: the game page at /, the admin at /admin. Prints the design,
+    a participant link and the admin link; a port in use (or any other start-up failure) is one
+    line on stderr and exit 1."""
+    from ..cli_support import CliError
     from ..errors import DependencyNotInstalled
 
     try:
@@ -34,18 +40,43 @@ def serve(
         raise DependencyNotInstalled(
             f"vtools serve needs the 'web' extra: pip install 'virtualtools[web]' ({e})"
         ) from e
-    token = admin_token or secrets.token_urlsafe(18)
-    from .resim import NICE
+    # The socket first: a port in use is said before anything is printed or opened.
+    sock = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+    except OSError as e:
+        sock.close()
+        raise CliError(
+            f"cannot listen on {host}:{port}: {e.strerror or e} (another server there? choose --port)"
+        ) from None
+    try:
+        token = admin_token or secrets.token_urlsafe(18)
+        from .resim import NICE
 
-    app = create_app(load_experiment(experiment), db, admin_token=token, resim_nice=NICE)
-    if not admin_token:
-        typer.echo(f"admin: http://{host}:{port}/admin?token={token}")
+        exp = load_experiment(experiment)
+        app = create_app(exp, db, admin_token=token, resim_nice=NICE)
+    except BaseException:
+        sock.close()
+        raise
+    base = f"http://{host if ':' not in host else f'[{host}]'}:{port}"
+    typer.echo(f"experiment {exp.name}: {exp.design_summary()}")
+    typer.echo(f"participant link: {base}/?PROLIFIC_PID=pilot1&STUDY_ID=pilot&SESSION_ID=s1&noredirect=1")
+    if admin_token:
+        typer.echo(f"admin: {base}/admin?token=... (the token given with --admin-token or VTOOLS_ADMIN_TOKEN)")
+    else:
+        typer.echo(f"admin: {base}/admin?token={token}")
     # What is loaded by now (modules, levels, the app) lives as long as the server: kept out
     # of the garbage collector's full collections, which otherwise walk all of it and stall
     # every request for a few hundred ms on a loaded machine.
     gc.collect()
     gc.freeze()
-    uvicorn.run(app, host=host, port=port, log_level=os.environ.get("VTOOLS_LOG_LEVEL", "warning"))
+    level = os.environ.get("VTOOLS_LOG_LEVEL", "warning")
+    log_config = copy.deepcopy(uvicorn.config.LOGGING_CONFIG)
+    if access_log:
+        log_config["loggers"]["uvicorn.access"]["level"] = "INFO"
+    config = uvicorn.Config(app, log_level=level, access_log=access_log, log_config=log_config)
+    uvicorn.Server(config).run(sockets=[sock])
 
 
 def export_cmd(

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import random
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,6 +17,7 @@ from typing import Any
 from .. import engine_version
 from ..errors import VirtualToolsError
 from ..world import Level, load_level
+from .sanitize import safe_html
 
 HERE = Path(__file__).resolve().parent
 SUITE = HERE.parent / "levels" / "suite"
@@ -59,6 +61,9 @@ DEFAULTS: dict[str, Any] = {
     # session cannot be resumed.
     "resume": "continue",
     "redirect": "https://app.prolific.com/submissions/complete?cc={code}",
+    # Who sees which Prolific ID a pseudonym stands for (docs/experiments.md, "Data protection"):
+    # "admin": the admin page and /admin/participants.csv, never the data exports; "none": nobody.
+    "data_protection": {"prolific_ids": "admin"},
 }
 
 
@@ -84,6 +89,7 @@ class Experiment:
     levels: dict[str, LevelEntry] = field(default_factory=dict)
     main: list[str] = field(default_factory=list)
     engine: str = ""
+    texts_html: dict[str, str] = field(default_factory=dict)  # the texts as safe HTML (web/sanitize.py)
 
     @property
     def name(self) -> str:
@@ -119,6 +125,23 @@ class Experiment:
     def entry(self, name: str) -> LevelEntry:
         return self.levels[name]
 
+    def design_summary(self) -> str:
+        """What the design shows each participant, in one line (vtools serve prints it)."""
+        pairs = sorted({tuple(sorted((n, self.levels[n].pair))) for n in self.main if self._paired(n)})
+        single = [n for n in self.main if not self._paired(n)]
+        design = self.config["design"]
+        if design != "paper":
+            return f"design {design}: all {len(self.main)} levels"
+        shown = ", ".join("/".join(p) for p in pairs) or "none"
+        return (
+            f"design paper: {len(single)} unpaired levels and one level of each of {len(pairs)} A/B pairs "
+            f"({shown}), {len(single) + len(pairs)} levels per participant"
+        )
+
+    def _paired(self, name: str) -> bool:
+        pair = self.levels[name].pair
+        return pair is not None and pair in self.levels and pair in self.main
+
 
 def _merge(base: dict[str, Any], over: dict[str, Any], where: str, at: str = "") -> dict[str, Any]:
     out = dict(base)
@@ -148,6 +171,20 @@ def _entry(path: Path) -> LevelEntry:
     level = load_level(path)
     meta = level.extra.get("meta", {}) if isinstance(level.extra.get("meta"), dict) else {}
     return LevelEntry(path.stem, level, level.engine_payload()[0], meta.get("pair"))
+
+
+def _pair_by_name(exp: Experiment) -> None:
+    """A/B pairs from the levels' names where ``meta.pair`` does not name them: the published
+    release's files (Falling_A.json and Falling_B.json, ...) carry no meta, and the paper's
+    design shows one level of each such pair (S1.1)."""
+    for name in exp.main:
+        e = exp.levels[name]
+        m = re.fullmatch(r"(.+)_([AB])", name)
+        if e.pair is None and m:
+            partner = f"{m.group(1)}_{'B' if m.group(2) == 'A' else 'A'}"
+            if partner in exp.main and exp.levels[partner].pair in (None, name):
+                e.pair = partner
+                exp.levels[partner].pair = name
 
 
 def load_experiment(path: str | Path | None = None) -> Experiment:
@@ -201,6 +238,13 @@ def load_experiment(path: str | Path | None = None) -> Experiment:
             e = _entry(f)
             exp.levels[e.name] = e
             exp.main.append(e.name)
+    _pair_by_name(exp)
+    exp.texts_html = {k: safe_html(cfg["texts"][k]) for k in ("consent", "instructions", "debrief")}
+    if cfg["data_protection"]["prolific_ids"] not in ("admin", "none"):
+        raise ExperimentError(
+            f"{where}: data_protection.prolific_ids: expected 'admin' or 'none', found "
+            f"{cfg['data_protection']['prolific_ids']!r}"
+        )
     extra = [("playground.level", cfg["playground"]["level"])]
     extra += [(f"practice.levels[{i}]", s) for i, s in enumerate(cfg["practice"]["levels"])]
     for w, spec in extra:

@@ -10,7 +10,7 @@ from typing import Any
 
 import sqlalchemy as sa
 
-from .models import Assignment, Audit, Event, Participant, Placement, Session
+from .models import Assignment, Audit, Event, Page, Participant, Placement, Session
 
 # The published human data's columns, in its order (FullGameSuccessData.csv).
 PUBLISHED = ["ID", "Trial", "AttemptNum", "Tool", "PosX", "PosY", "Time", "SuccessTrial", "TrialOrder", "SuccessPlace"]
@@ -26,8 +26,10 @@ EXTRA = [
     "outcomes_match",
     "event_seq",
     "server_time",
+    "page",
+    "hidden_ms",
 ]
-EVENT_COLUMNS = ["pseudonym", "session_id", "seq", "type", "client_ms", "server_time", "payload", "ack"]
+EVENT_COLUMNS = ["pseudonym", "session_id", "seq", "type", "client_ms", "server_time", "payload", "ack", "page"]
 SESSION_COLUMNS = [
     "pseudonym",
     "study_id",
@@ -40,16 +42,20 @@ SESSION_COLUMNS = [
     "created_at",
     "next_seq",
     "completion_code",
+    "pages",
     "context",
 ]
+MAPPING_COLUMNS = ["pseudonym", "study_id", "prolific_pid", "prolific_session_id", "session_id", "status"]
 
 
-def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[str, Any]]:
-    """One row per legal placement on the given stages' levels, in the published format.
+def placement_rows(store, *, stages: tuple[str, ...] = ("main",), pseudonym: str | None = None) -> list[dict[str, Any]]:
+    """One row per legal placement on the given stages' levels, in the published format (of
+    one participant's, with ``pseudonym``).
 
     Placements still awaiting the server's re-simulation are re-simulated first, here, so
     the export never lacks a server outcome (one this experiment's levels cannot give, of
-    data recorded under another config, is left empty)."""
+    data recorded under another config, is left empty). ``hidden_ms`` is how long the page had
+    been hidden on that level before the placement (the level's clock runs on meanwhile)."""
     store.resim.settle()
     q = (
         sa.select(Placement, Assignment, Participant, Session, Event)
@@ -63,9 +69,12 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
         .where(Placement.client_legal, Assignment.stage.in_(stages))
         .order_by(Participant.id, Placement.position, Placement.attempt)
     )
+    if pseudonym is not None:
+        q = q.where(Participant.pseudonym == pseudonym)
     rows = []
     with store.tx() as db:
         order = trial_orders(db)
+        away = hidden_times(db)
         for p, a, part, s, e in db.execute(q):
             rows.append(
                 {
@@ -91,9 +100,47 @@ def placement_rows(store, *, stages: tuple[str, ...] = ("main",)) -> list[dict[s
                     "outcomes_match": p.match,
                     "event_seq": e.seq,
                     "server_time": e.server_time,
+                    "page": e.page or "",
+                    "hidden_ms": hidden_before(away.get((a.session_id, a.level), []), p.client_ms),
                 }
             )
     return rows
+
+
+def hidden_times(db) -> dict[tuple[str, str], list[tuple[int, str]]]:
+    """(session, level) -> the page's visibility changes on that level: (client ms, state)."""
+    q = (
+        sa.select(Event.session_id, Event.client_ms, Event.payload)
+        .where(Event.type == "visibility")
+        .order_by(Event.session_id, Event.seq)
+    )
+    out: dict[tuple[str, str], list[tuple[int, str]]] = {}
+    for sid, ms, body in db.execute(q):
+        try:
+            payload = json.loads(body)
+        except ValueError:
+            continue
+        if isinstance(payload, dict) and payload.get("level") and ms is not None:
+            out.setdefault((sid, str(payload["level"])), []).append((int(ms), str(payload.get("state"))))
+    return out
+
+
+def hidden_before(changes: list[tuple[int, str]], t: int | None) -> int | str:
+    """Milliseconds hidden before level time ``t`` from the visibility changes (in order)."""
+    if t is None:
+        return ""
+    total, since = 0, None
+    for ms, state in sorted(changes):
+        if ms > t:
+            break
+        if state == "hidden" and since is None:
+            since = ms
+        elif state == "visible" and since is not None:
+            total += ms - since
+            since = None
+    if since is not None:
+        total += t - since
+    return total
 
 
 def trial_orders(db) -> dict[tuple[str, int], int]:
@@ -112,13 +159,15 @@ def trial_orders(db) -> dict[tuple[str, int], int]:
     return out
 
 
-def event_rows(store) -> list[dict[str, Any]]:
+def event_rows(store, pseudonym: str | None = None) -> list[dict[str, Any]]:
     q = (
         sa.select(Event, Participant.pseudonym)
         .join(Session, Session.id == Event.session_id)
         .join(Participant, Participant.id == Session.participant_id)
         .order_by(Participant.id, Event.seq)
     )
+    if pseudonym is not None:
+        q = q.where(Participant.pseudonym == pseudonym)
     with store.tx() as db:
         return [
             {
@@ -130,18 +179,22 @@ def event_rows(store) -> list[dict[str, Any]]:
                 "server_time": e.server_time,
                 "payload": e.payload,
                 "ack": e.ack,
+                "page": e.page or "",
             }
             for e, pseudo in db.execute(q)
         ]
 
 
-def session_rows(store) -> list[dict[str, Any]]:
+def session_rows(store, *, mapping: bool = False) -> list[dict[str, Any]]:
+    """One row per session; ``mapping`` adds the Prolific ids (for the admin page only)."""
     q = (
         sa.select(Session, Participant)
         .join(Participant, Participant.id == Session.participant_id)
         .order_by(Participant.id)
     )
+    pages = sa.select(Page.session_id, sa.func.count()).group_by(Page.session_id)
     with store.tx() as db:
+        opened = dict(db.execute(pages).all())
         out = []
         for s, p in db.execute(q):
             out.append(
@@ -157,9 +210,12 @@ def session_rows(store) -> list[dict[str, Any]]:
                     "created_at": s.created_at,
                     "next_seq": s.next_seq,
                     "completion_code": s.completion_code or "",
+                    "pages": opened.get(s.id, 0),
                     "context": s.context or "",
                 }
             )
+            if mapping:
+                out[-1]["prolific_pid"] = p.prolific_pid
         return out
 
 
@@ -181,12 +237,56 @@ def to_csv(rows: list[dict[str, Any]], columns: list[str]) -> str:
     return buf.getvalue()
 
 
-def placements_csv(store) -> str:
-    return to_csv(placement_rows(store), PUBLISHED + EXTRA)
+def placements_csv(store, pseudonym: str | None = None) -> str:
+    return to_csv(placement_rows(store, pseudonym=pseudonym), PUBLISHED + EXTRA)
 
 
-def events_csv(store) -> str:
-    return to_csv(event_rows(store), EVENT_COLUMNS)
+def events_csv(store, pseudonym: str | None = None) -> str:
+    return to_csv(event_rows(store, pseudonym), EVENT_COLUMNS)
+
+
+def mapping_csv(store) -> str:
+    """Pseudonym -> Prolific ids: the one file that re-identifies participants (data protection)."""
+    return to_csv(session_rows(store, mapping=True), MAPPING_COLUMNS)
+
+
+def level_rows(store, pseudonym: str) -> list[dict[str, Any]]:
+    """One participant's levels as played: stage, level, variant, times, attempts, solved, time away."""
+    q = (
+        sa.select(Assignment)
+        .join(Session, Session.id == Assignment.session_id)
+        .join(Participant, Participant.id == Session.participant_id)
+        .where(Participant.pseudonym == pseudonym)
+        .order_by(Assignment.position)
+    )
+    counts = (
+        sa.select(Placement.position, sa.func.count())
+        .join(Session, Session.id == Placement.session_id)
+        .join(Participant, Participant.id == Session.participant_id)
+        .where(Participant.pseudonym == pseudonym, Placement.client_legal)
+        .group_by(Placement.position)
+    )
+    with store.tx() as db:
+        attempts = dict(db.execute(counts).all())
+        away = hidden_times(db)
+        rows = []
+        for a in db.scalars(q):
+            spent = None if a.started_at is None else ((a.ended_at or store.clock()) - a.started_at)
+            changes = away.get((a.session_id, a.level), [])
+            rows.append(
+                {
+                    "position": a.position,
+                    "stage": a.stage,
+                    "level": a.level,
+                    "variant": a.variant or "",
+                    "started": a.started_at is not None,
+                    "seconds": "" if spent is None else round(spent, 1),
+                    "attempts": attempts.get(a.position, 0),
+                    "solved": a.solved,
+                    "hidden_ms": hidden_before(changes, int(spent * 1000)) if changes and spent is not None else 0,
+                }
+            )
+        return rows
 
 
 def sessions_csv(store) -> str:

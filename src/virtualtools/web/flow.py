@@ -123,6 +123,7 @@ def state(exp: Experiment, db: DB, s: Session, now: float | None = None) -> dict
         "elapsed_ms": int(elapsed * 1000),
         "progress": {"main_done": done, "main_total": len(mains)},
         "texts": exp.config["texts"],
+        "texts_html": exp.texts_html,
     }
     if a is not None and s.status == "active":
         e = exp.entry(a.level)
@@ -183,41 +184,46 @@ def apply(
 ) -> tuple[dict[str, Any], dict[str, Any] | None]:
     """Apply one (validated, not yet committed) event to the session; return what the
     acknowledgement reports, and for a placement or illegal click its ``placements`` row
-    (:func:`placement_row`; the caller inserts it after the event). Raises :class:`Conflict`
-    for an event the flow does not expect here, which then is not stored -- always before
-    changing anything, because events are group-committed and a refused one must leave the
-    transaction as it was (commit.py)."""
+    (:func:`placement_row`; the caller inserts it after the event).
+
+    An event the flow does not expect here (a stale page's placement on a level the session has
+    left, a second consent, anything after the end) changes nothing, but it is stored all the
+    same, with ``accepted: false`` and the reason in its acknowledgement: nothing a participant
+    did is lost, and the page that sent it learns it is out of step (it then fetches the state)."""
     t = e.type
     if t in CONTEXT_TYPES:
         if t == "context":
             s.context = e.payload
         return {"accepted": True}, None
     if s.status != "active":
-        raise Conflict(f"the session has ended ({s.status}); a {t!r} event is no longer accepted")
+        return _off(f"the session has ended ({s.status}); a {t!r} event changes nothing")
     if t == "withdraw":
         s.status = "withdrawn"
         return {"accepted": True, "status": s.status}, None
     st, a = _current(db, s)
     stage = st["stage"]
     if t == "consent":
-        _expect(stage, "consent", t)
+        if stage != "consent":
+            return _off(_unexpected(stage, "consent", t))
         if payload.agree:
             _move_on(db, s, None, now)
         else:
             s.status = "no_consent"
         return {"accepted": True, "status": s.status}, None
     if t == "instructions_done":
-        _expect(stage, "instructions", t)
+        if stage != "instructions":
+            return _off(_unexpected(stage, "instructions", t))
         _move_on(db, s, None, now)
         return {"accepted": True}, None
     if t == "debrief_done":
-        _expect(stage, "debrief", t)
+        if stage != "debrief":
+            return _off(_unexpected(stage, "debrief", t))
         s.status = "completed"
         return {"accepted": True, "status": s.status}, None
     if a is None:
-        raise Conflict(f"a {t!r} event needs a level, but the session is at the {stage!r} stage")
+        return _off(f"a {t!r} event needs a level, but the session is at the {stage!r} stage")
     if payload.level != a.level:
-        raise Conflict(f"payload.level: the session is at level {a.level!r}, not {payload.level!r}")
+        return _off(f"payload.level: the session is at level {a.level!r}, not {payload.level!r}")
     if t in ("placement", "illegal_click"):
         return _placement(db, a, e, payload)  # (result, row)
     if t == "advance":
@@ -234,14 +240,18 @@ def apply(
     return {"accepted": True}, None  # reset, success_seen: recorded in the log only
 
 
-def _expect(stage: str, want: str, t: str) -> None:
-    if stage != want:
-        raise Conflict(f"a {t!r} event belongs to the {want!r} stage; the session is at {stage!r}")
+def _off(reason: str) -> tuple[dict[str, Any], None]:
+    """An event stored but not applied: out of step with the session (see :func:`apply`)."""
+    return {"accepted": False, "out_of_step": True, "reason": reason}, None
+
+
+def _unexpected(stage: str, want: str, t: str) -> str:
+    return f"a {t!r} event belongs to the {want!r} stage; the session is at {stage!r}"
 
 
 def _placement(db: DB, a: Assignment, e: Event, p: Any) -> tuple[dict[str, Any], dict[str, Any]]:
     client_legal = e.type == "placement"
-    if p.legal != client_legal:
+    if p.legal != client_legal:  # a malformed request, not a participant's action: refused
         raise Conflict(
             f"payload.legal is {p.legal} but a {e.type!r} event is a{' legal' if client_legal else 'n illegal'} click"
         )

@@ -7,6 +7,7 @@ the count of attempts so far). :class:`HotCache` keeps that per session as last 
 transaction), and :func:`record` stores such an event with SQLAlchemy Core:
 
     UPDATE sessions SET next_seq = n + 1 WHERE id = :sid AND next_seq = n   -- the guard
+        [AND active_page = :page]                                           -- a page's event
     INSERT INTO events ...
     INSERT INTO placements ...                                              -- placements only
 
@@ -14,7 +15,9 @@ The guard verifies the cached state inside the transaction: every event stored f
 (by this server or another on the same database) raises its next_seq, so a session whose
 next_seq is still the cached one has had no event since the cache was filled, and its status,
 level and attempts are the cached ones (the re-simulation changes only outcomes and whether a
-level is solved, which these events do not read). On PostgreSQL the UPDATE also takes the
+level is solved, which these events do not read). With the page in the guard, an event of a
+page that another page has superseded never takes this path (the general one flags it). On
+PostgreSQL the UPDATE also takes the
 row lock the slow path's SELECT ... FOR UPDATE took. When the guard matches no row, nothing
 was changed and the event takes the general path (store._EventJob), which reads the session
 from the database and refills the cache.
@@ -43,6 +46,8 @@ _BUMP = (
     .values(next_seq=sa.bindparam("b_next"))
 )
 _BUMP_CONTEXT = _BUMP.values(next_seq=sa.bindparam("b_next"), context=sa.bindparam("b_context"))
+_BUMP_PAGE = _BUMP.where(_S.c.active_page == sa.bindparam("b_page"))
+_BUMP_CONTEXT_PAGE = _BUMP_CONTEXT.where(_S.c.active_page == sa.bindparam("b_page"))
 _INSERT_EVENT = sa.insert(Event.__table__)
 _INSERT_PLACEMENT = sa.insert(Placement.__table__)
 
@@ -57,6 +62,7 @@ class Hot:
     level: str | None  # the level the session is at (None: not at a level stage)
     position: int  # that level's assignment position
     attempts: int  # legal placements on it so far
+    active_page: str | None = None  # the page that plays the session
 
 
 class HotCache:
@@ -85,6 +91,8 @@ def eligible(hot: Hot, token: str | None, ev: Any, payload: Any) -> bool:
     path decides, with its messages for whatever is wrong)."""
     if ev.seq != hot.next_seq or token is None:
         return False
+    if ev.page is not None and ev.page != hot.active_page:
+        return False  # an older page's event: the general path stores it and flags it
     if not secrets.compare_digest(token.encode(), hot.token.encode()):
         return False
     if ev.type in CONTEXT_TYPES:
@@ -105,11 +113,13 @@ def record(conn: sa.Connection, sid: str, hot: Hot, ev: Any, payload: Any, diges
     seq = ev.seq
     body = json.dumps(ev.payload, sort_keys=True)
     params = {"b_sid": sid, "b_seq": seq, "b_next": seq + 1}
+    if ev.page is not None:
+        params["b_page"] = ev.page
     if ev.type == "context":
         params["b_context"] = body
-        r = conn.execute(_BUMP_CONTEXT, params)
+        r = conn.execute(_BUMP_CONTEXT if ev.page is None else _BUMP_CONTEXT_PAGE, params)
     else:
-        r = conn.execute(_BUMP, params)
+        r = conn.execute(_BUMP if ev.page is None else _BUMP_PAGE, params)
     if r.rowcount != 1:
         return None
     placement = ev.type in ("placement", "illegal_click")
@@ -121,8 +131,8 @@ def record(conn: sa.Connection, sid: str, hot: Hot, ev: Any, payload: Any, diges
     if placement:
         row = placement_row(sid, hot.position, hot.level, attempts, ev.type, ev.client_ms, payload)
         attempts += ev.type == "placement"
-    event_id = insert_event(conn, sid, seq, ev.type, ev.client_ms, now, body, digest, ack, row)
-    new = Hot(hot.token, seq + 1, hot.status, hot.level, hot.position, attempts)
+    event_id = insert_event(conn, sid, seq, ev.type, ev.client_ms, now, body, digest, ack, row, ev.page)
+    new = Hot(hot.token, seq + 1, hot.status, hot.level, hot.position, attempts, hot.active_page)
     return {**ack, "event_id": event_id}, new
 
 
@@ -137,6 +147,7 @@ def insert_event(
     digest: str,
     ack: dict[str, Any],
     placement: dict[str, Any] | None,
+    page: str | None = None,
 ) -> int:
     """INSERT the event (its ``ack`` stored without the event's own id, which a replay gets
     added back) and, for a placement, its ``placements`` row; returns the event's id."""
@@ -149,6 +160,7 @@ def insert_event(
         "payload": body,
         "digest": digest,
         "ack": json.dumps(ack, sort_keys=True),
+        "page": page,
     }
     event_id = conn.execute(_INSERT_EVENT, row).inserted_primary_key[0]
     if placement is not None:

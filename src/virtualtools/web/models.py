@@ -41,6 +41,9 @@ class Session(Base):
     next_seq: Mapped[int] = mapped_column(Integer, default=0)
     completion_code: Mapped[str | None] = mapped_column(String(64), nullable=True)
     context: Mapped[str | None] = mapped_column(Text, nullable=True)
+    # The page (a tab or a device) that opened the session last: the one that may play. Events
+    # of an older page are still stored, and their acknowledgement tells that page to stop.
+    active_page: Mapped[str | None] = mapped_column(String(32), nullable=True)
 
 
 class Event(Base):
@@ -58,6 +61,8 @@ class Event(Base):
     digest: Mapped[str] = mapped_column(String(64))
     # The acknowledgement sent back, returned again verbatim to a replay.
     ack: Mapped[str] = mapped_column(Text)
+    # The page that sent it (None: the server itself, or a client that names no page).
+    page: Mapped[str | None] = mapped_column(String(32), nullable=True)
 
 
 class Assignment(Base):
@@ -99,6 +104,18 @@ class Placement(Base):
     match: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
     # So that a placement and its event are inserted in one flush, the event first.
     event: Mapped[Event] = relationship()
+
+
+class Page(Base):
+    """A page that opened a session (a load, a reload, a second tab, another device)."""
+
+    __tablename__ = "pages"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    session_id: Mapped[str] = mapped_column(ForeignKey("sessions.id", ondelete="CASCADE"), index=True)
+    page: Mapped[str] = mapped_column(String(32), unique=True)
+    opened_at: Mapped[float] = mapped_column(Float)
+    resumed: Mapped[bool] = mapped_column(Boolean)
 
 
 class Audit(Base):

@@ -29,11 +29,16 @@ class StartRequest(Strict):
     SESSION_ID: Ident
 
 
+PageId = Annotated[str, StringConstraints(min_length=1, max_length=32, pattern=r"^[A-Za-z0-9_-]+$")]
+
+
 class EventIn(Strict):
     seq: int = Field(ge=0, le=10_000_000)
     type: Literal[EVENT_TYPES]  # type: ignore[valid-type]
     client_ms: int | None = Field(default=None, ge=0, le=86_400_000)
     payload: dict[str, Any] = Field(default_factory=dict)
+    # The page that made it (from /api/session); events of an older page are kept and flagged.
+    page: PageId | None = None
 
     @field_validator("payload")
     @classmethod
@@ -65,6 +70,11 @@ class LevelRef(Strict):
 
 class CompleteRequest(Strict):
     next_seq: int = Field(ge=0)
+    # The page asking, and how many events and placements (legal or not) it made: the code is
+    # given only when the server holds every one of them.
+    page: PageId | None = None
+    events: int | None = Field(default=None, ge=0)
+    placements: int | None = Field(default=None, ge=0)
 
 
 PAYLOADS: dict[str, type[BaseModel]] = {

@@ -143,8 +143,16 @@ def create_app(
 
     @app.post("/api/session/{session_id}/complete")
     def complete(session_id: str, req: CompleteRequest, x_session_token: str | None = Header(default=None)):
-        """The completion code, once the session has ended and all its events are stored."""
-        return store.complete(session_id, x_session_token, req.next_seq)
+        """The completion code, once the session has ended and every event and placement the
+        page made is stored (counted by page when it names itself)."""
+        return store.complete(
+            session_id, x_session_token, req.next_seq, page=req.page, events=req.events, placements=req.placements
+        )
+
+    @app.get("/api/session/{session_id}/page")
+    def page(session_id: str, x_session_token: str | None = Header(default=None)) -> dict[str, Any]:
+        """Which page plays the session now: a page that is not stops taking input."""
+        return store.page(session_id, x_session_token)
 
     @app.get("/api/levels/{name}")
     def level(name: str) -> dict[str, Any]:
@@ -191,28 +199,104 @@ def create_app(
     def csv_response(text: str, name: str) -> Response:
         return Response(text, media_type="text/csv", headers={"Content-Disposition": f'attachment; filename="{name}"'})
 
+    ids_shown = experiment.config["data_protection"]["prolific_ids"] == "admin"
+
     @app.get("/admin", response_class=HTMLResponse)
     def admin(request: Request):
-        """Participants, their status and progress."""
+        """Participants, their status and progress (refreshes itself every 15 s)."""
         check(request)
-        rows = export.session_rows(store)
+        rows = export.session_rows(store, mapping=ids_shown)
         backlog = store.resim.status()["pending"]
         tok = html.escape(request.query_params.get("token", ""))
+        pid_head = "<th>Prolific ID</th>" if ids_shown else ""
         cells = "".join(
-            f"<tr><td>{html.escape(r['pseudonym'])}</td><td>{html.escape(r['study_id'])}</td><td>{html.escape(r['status'])}</td>"
-            f"<td>{r['stage_index']}/{r['stages']}</td><td>{r['next_seq']}</td><td>{html.escape(r['completion_code'])}</td></tr>"
+            f"<tr><td><a href='/admin/participant/{html.escape(r['pseudonym'])}?token={tok}'>"
+            f"{html.escape(r['pseudonym'])}</a></td>"
+            + (f"<td>{html.escape(r['prolific_pid'])}</td>" if ids_shown else "")
+            + f"<td>{html.escape(r['study_id'])}</td><td>{html.escape(r['status'])}</td>"
+            f"<td>{r['stage_index']}/{r['stages']}</td><td>{r['next_seq']}</td><td>{r['pages']}</td>"
+            f"<td>{html.escape(r['completion_code'])}</td></tr>"
             for r in rows
         )
-        links = " · ".join(
-            f'<a href="/admin/{n}.csv?token={tok}">{n}.csv</a>' for n in ("export", "events", "sessions", "audit")
-        )
-        links += f' · <a href="/replay?token={tok}">replay</a>'
+        names = ("export", "events", "sessions", "audit") + (("participants",) if ids_shown else ())
+        links = " · ".join(f'<a href="/admin/{n}.csv?token={tok}">{n}.csv</a>' for n in names)
+        links += f' · <a href="/replay?token={tok}">replay</a> · <a href="/admin?token={tok}">refresh</a>'
         return (
-            "<!doctype html><meta charset=utf-8><title>Admin</title><h1>Participants</h1>"
+            "<!doctype html><meta charset=utf-8><meta http-equiv=refresh content=15><title>Admin</title>"
+            "<style>body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}"
+            "td,th{border:1px solid #bbb;padding:3px 8px}</style><h1>Participants</h1>"
             f"<p>{len(rows)} sessions · {backlog} placements awaiting re-simulation · {links}</p>"
-            "<table border=1 cellpadding=4><tr><th>participant</th><th>study</th>"
-            f"<th>status</th><th>stage</th><th>events</th><th>code</th></tr>{cells}</table>"
+            f"<table><tr><th>participant</th>{pid_head}<th>study</th><th>status</th><th>stage</th>"
+            f"<th>events</th><th>pages</th><th>code</th></tr>{cells}</table>"
         )
+
+    def _participant(pseudonym: str) -> dict[str, Any]:
+        row = next((r for r in export.session_rows(store, mapping=True) if r["pseudonym"] == pseudonym), None)
+        if row is None:
+            raise NotFound(f"no participant {pseudonym!r}")
+        return row
+
+    @app.get("/admin/participant/{pseudonym}", response_class=HTMLResponse)
+    def participant_page(pseudonym: str, request: Request):
+        """One participant: their session, level by level, and their data to download."""
+        check(request)
+        r = _participant(pseudonym)
+        tok = html.escape(request.query_params.get("token", ""))
+        who = html.escape(pseudonym)
+        levels = export.level_rows(store, pseudonym)
+        head = "".join(
+            f"<th>{c}</th>" for c in ("#", "stage", "level", "variant", "s", "attempts", "solved", "hidden ms")
+        )
+        cells = "".join(
+            "<tr>"
+            + "".join(
+                f"<td>{html.escape(str(v[k]))}</td>"
+                for k in ("position", "stage", "level", "variant", "seconds", "attempts", "solved", "hidden_ms")
+            )
+            + "</tr>"
+            for v in levels
+        )
+        pid = f"<p>Prolific ID: {html.escape(r['prolific_pid'])}</p>" if ids_shown else ""
+        downloads = " · ".join(
+            f"<a href='/admin/participant/{who}/{n}.csv?token={tok}'>{n}.csv</a>" for n in ("placements", "events")
+        )
+        return (
+            f"<!doctype html><meta charset=utf-8><meta http-equiv=refresh content=15><title>{who}</title>"
+            "<style>body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}"
+            "td,th{border:1px solid #bbb;padding:3px 8px}</style>"
+            f"<p><a href='/admin?token={tok}'>all participants</a> · <a href='?token={tok}'>refresh</a></p>"
+            f"<h1>{who}</h1>{pid}<p>study {html.escape(r['study_id'])} · status {html.escape(r['status'])} · "
+            f"stage {r['stage_index']}/{r['stages']} · {r['next_seq']} events · {r['pages']} page(s) opened · "
+            f"code {html.escape(r['completion_code']) or '-'}</p><p>{downloads}</p>"
+            f"<table><tr>{head}</tr>{cells}</table>"
+        )
+
+    @app.get("/admin/participant/{pseudonym}/{what}.csv")
+    def participant_csv(pseudonym: str, what: str, request: Request):
+        """One participant's placements or events, as in the whole study's exports."""
+        check(request)
+        _participant(pseudonym)
+        if what == "placements":
+            return csv_response(export.placements_csv(store, pseudonym), f"{pseudonym}-placements.csv")
+        if what == "events":
+            return csv_response(export.events_csv(store, pseudonym), f"{pseudonym}-events.csv")
+        raise NotFound(f"no {what}.csv; a participant has placements.csv and events.csv")
+
+    @app.get("/admin/participants.csv")
+    def mapping_csv(request: Request):
+        """Pseudonym -> Prolific ids (only where data_protection.prolific_ids is "admin")."""
+        check(request)
+        if not ids_shown:
+            raise Forbidden("this study's data_protection.prolific_ids is 'none': the mapping is not shown")
+        return csv_response(export.mapping_csv(store), "participants.csv")
+
+    @app.delete("/admin/prolific/{prolific_pid}")
+    def delete_by_prolific_id(
+        prolific_pid: str, request: Request, study: str | None = None, reason: str = "participant's request"
+    ):
+        """Delete a participant's data by their Prolific ID (and study, where they took several)."""
+        check(request)
+        return store.delete_by_prolific_id(prolific_pid, study, reason)
 
     @app.get("/admin/participants")
     def participants(request: Request) -> list[dict[str, Any]]:

@@ -2,8 +2,15 @@
 
 An event is acknowledged only after the transaction that appends it (and updates the derived
 tables and the session's flow) has committed. The same event sent again (same session, seq and
-content) gets its original acknowledgement back; a seq beyond the next expected one is a gap
-(409, with the expected number); a different event at a used seq is refused (409).
+content) gets its original acknowledgement back; a seq beyond the next expected one is a gap,
+and a different event at a used seq a collision (409 both, with the expected number, so that
+the page renumbers what it holds and sends it again: nothing is dropped).
+
+One page plays a session at a time (docs/experiments.md, "One page at a time"): every start of
+the session (a reload, a second tab, another device) gives the page that made it a new page
+id, recorded in ``pages``, and makes it the session's active page. An event of an older page
+is stored all the same (nothing a participant did is lost), and its acknowledgement says
+``superseded``: that page then stops taking input and says so.
 """
 
 from __future__ import annotations
@@ -28,14 +35,15 @@ from .db import open_engine
 from .errors import Conflict, Forbidden, NotFound
 from .experiment import Experiment
 from .hot import Hot, HotCache, eligible, insert_event, record
-from .models import Audit, Event, Participant, Placement, Session, Setting
+from .models import Audit, Event, Page, Participant, Placement, Session, Setting
 from .resim import Resimulator
 from .schemas import PAYLOADS, EventIn, StartRequest, parse
 
 
-def digest(type_: str, client_ms: int | None, payload: dict[str, Any]) -> str:
-    """What makes two events the same event."""
-    body = json.dumps([type_, client_ms, payload], sort_keys=True, separators=(",", ":"))
+def digest(type_: str, client_ms: int | None, payload: dict[str, Any], page: str | None = None) -> str:
+    """What makes two events the same event (two pages' identical heartbeats are two events)."""
+    what = [type_, client_ms, payload] if page is None else [type_, client_ms, payload, page]
+    body = json.dumps(what, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(body.encode()).hexdigest()
 
 
@@ -117,11 +125,29 @@ class Store:
                 s = self._create(db, req)
             elif self.experiment.config["resume"] == "refuse" and s.status == "active":
                 raise Conflict("this study does not allow resuming a session; please return it on Prolific")
-            out = {"session_id": s.id, "token": session_token(self.secret, s.id), "resumed": resumed}
+            page = self._open_page(db, s, resumed)
+            out = {"session_id": s.id, "token": session_token(self.secret, s.id), "resumed": resumed, "page": page}
             out["state"] = flow.state(self.experiment, db, s, self.clock())
             return out
 
         return job
+
+    def _open_page(self, db: DB, s: Session, resumed: bool) -> str:
+        """A new page id for the page that (re)opened ``s``, recorded and made the active one;
+        a page that had it before is superseded from now on."""
+        page = secrets.token_hex(8)
+        conn = db.connection()
+        conn.execute(_INSERT_PAGE, {"session_id": s.id, "page": page, "opened_at": self.clock(), "resumed": resumed})
+        conn.execute(_OPEN_PAGE, {"o_sid": s.id, "o_page": page})
+        s.active_page = page  # the copy flow.state reads (a resumed one's ORM writes it again at the commit)
+        self.hot.drop(s.id)
+        return page
+
+    def page(self, session_id: str, token: str | None) -> dict[str, Any]:
+        """Which page is the session's active one (pages that are not stop taking input)."""
+        with self.tx() as db:
+            s = self.session(db, session_id, token)
+            return {"active_page": s.active_page, "status": s.status, "next_seq": s.next_seq}
 
     def _find(self, db: DB, study: str, pid: str) -> Session | None:
         q = sa.select(Session).join(Participant).where(Participant.study_id == study, Participant.prolific_pid == pid)
@@ -156,6 +182,7 @@ class Store:
             "next_seq": 0,
             "completion_code": None,
             "context": None,
+            "active_page": None,
         }
         conn.execute(_INSERT_SESSION, row)  # first: the assignments refer to it
         flow.create_assignments(self.experiment, db, sid, plan)
@@ -248,11 +275,33 @@ class Store:
         if any(isinstance(a, dict) and a.get("server_outcome") == "pending" for a in acks):
             self.resim.notify()
 
-    def complete(self, session_id: str, token: str | None, next_seq: int) -> dict[str, Any]:
-        """The completion code, once the session has ended and every event the page sent is stored."""
+    def complete(
+        self,
+        session_id: str,
+        token: str | None,
+        next_seq: int,
+        *,
+        page: str | None = None,
+        events: int | None = None,
+        placements: int | None = None,
+    ) -> dict[str, Any]:
+        """The completion code, once the session has ended and every event the page made is
+        stored: counted by page (``events``, ``placements``: legal and illegal clicks) when the
+        page names itself, else by the page's next seq."""
         with self.tx() as db:
             s = self.session(db, session_id, token, lock=True)
-            if next_seq != s.next_seq:
+            if page is not None and (events is not None or placements is not None):
+                have = dict(db.execute(_PAGE_COUNTS, {"c_sid": s.id, "c_page": page}).all())
+                clicks = have.get("placement", 0) + have.get("illegal_click", 0)
+                stored = {"events": sum(have.values()), "placements": clicks}
+                for what, made in (("events", events), ("placements", placements)):
+                    if made is not None and stored[what] != made:
+                        raise Conflict(
+                            f"not every {what[:-1]} of this page is stored yet: the page made {made}, "
+                            f"the server holds {stored[what]}",
+                            expected=s.next_seq,
+                        )
+            elif next_seq != s.next_seq:
                 raise Conflict(
                     f"not every event is stored yet: the page has sent up to seq {next_seq - 1}, "
                     f"the server has up to {s.next_seq - 1}",
@@ -266,6 +315,24 @@ class Store:
 
     # -- admin --------------------------------------------------------------------------------
 
+    def delete_by_prolific_id(self, prolific_pid: str, study: str | None, reason: str) -> dict[str, Any]:
+        """:meth:`delete_participant` of the participant with this Prolific ID (in ``study``)."""
+        with self.tx() as db:
+            q = sa.select(Participant.pseudonym, Participant.study_id).where(Participant.prolific_pid == prolific_pid)
+            if study is not None:
+                q = q.where(Participant.study_id == study)
+            found = db.execute(q).all()
+        if not found:
+            raise NotFound(
+                f"no participant with Prolific ID {prolific_pid!r}" + (f" in study {study!r}" if study else "")
+            )
+        if len(found) > 1:
+            raise Conflict(
+                f"Prolific ID {prolific_pid!r} took part in {len(found)} studies ({sorted(s for _, s in found)}); "
+                "name one with ?study=STUDY_ID"
+            )
+        return self.delete_participant(found[0][0], reason)
+
     def delete_participant(self, pseudonym: str, reason: str) -> dict[str, Any]:
         """Delete everything stored about one participant, leaving an audit record."""
         with self.tx() as db:
@@ -276,7 +343,7 @@ class Store:
             n = 0
             if s is not None:
                 n = db.scalar(sa.select(sa.func.count()).select_from(Event).where(Event.session_id == s.id))
-                for model in (Placement, Event):
+                for model in (Placement, Event, Page):
                     db.execute(sa.delete(model).where(model.session_id == s.id))
                 flow.delete_session(db, s)
                 self.hot.drop(s.id)
@@ -293,6 +360,17 @@ _PSEUDONYM = (
     .values(pseudonym=sa.bindparam("p_name"))
 )
 _INSERT_SESSION = sa.insert(Session.__table__)
+_OPEN_PAGE = (
+    sa.update(Session.__table__)
+    .where(Session.__table__.c.id == sa.bindparam("o_sid"))
+    .values(active_page=sa.bindparam("o_page"))
+)
+_INSERT_PAGE = sa.insert(Page.__table__)
+_PAGE_COUNTS = (
+    sa.select(Event.type, sa.func.count())
+    .where(Event.session_id == sa.bindparam("c_sid"), Event.page == sa.bindparam("c_page"))
+    .group_by(Event.type)
+)
 _UNSETTLED = object()  # an advance met placements not yet re-simulated: settle them, then again
 
 
@@ -301,7 +379,7 @@ class _EventJob:
 
     def __init__(self, store: Store, session_id: str, token: str | None, ev: EventIn, payload: Any):
         self.store, self.session_id, self.token, self.ev, self.payload = store, session_id, token, ev, payload
-        self.digest = digest(ev.type, ev.client_ms, ev.payload)
+        self.digest = digest(ev.type, ev.client_ms, ev.payload, ev.page)
         # Moving on needs the server's outcomes of the level's placements (was it solved?).
         self.settle_first = ev.type == "advance"
 
@@ -321,7 +399,12 @@ class _EventJob:
             old = db.scalar(sa.select(Event).where(Event.session_id == s.id, Event.seq == ev.seq))
             if old is not None and old.digest == self.digest:
                 return {**json.loads(old.ack), "event_id": old.id}
-            raise Conflict(f"seq {ev.seq} is already used by a different event (type {old and old.type!r})")
+            # Another page's event took the number: the page renumbers from ``expected``.
+            raise Conflict(
+                f"seq {ev.seq} is already used by a different event (type {old and old.type!r}); send it as seq "
+                f"{s.next_seq}",
+                expected=s.next_seq,
+            )
         if ev.seq != s.next_seq:
             raise Conflict(f"seq {ev.seq} is out of order; expected {s.next_seq}", expected=s.next_seq)
         if self.settle_first and flow.unsettled(db, s):
@@ -334,10 +417,14 @@ class _EventJob:
         result, placement = flow.apply(store.experiment, db, s, e, self.payload, now)
         s.next_seq = ev.seq + 1
         ack = {"seq": ev.seq, "stored": True, "server_time": now, **result}
+        if ev.page is not None and s.active_page is not None and ev.page != s.active_page:
+            ack["superseded"] = True  # stored, but this page is no longer the one that plays
         conn = db.connection()
-        event_id = insert_event(conn, s.id, ev.seq, ev.type, ev.client_ms, now, e.payload, self.digest, ack, placement)
+        event_id = insert_event(
+            conn, s.id, ev.seq, ev.type, ev.client_ms, now, e.payload, self.digest, ack, placement, ev.page
+        )
         level, position, attempts = flow.at_level(db, s)
-        self.after = Hot(self.token, s.next_seq, s.status, level, position, attempts)
+        self.after = Hot(self.token, s.next_seq, s.status, level, position, attempts, s.active_page)
         return {**ack, "event_id": event_id}
 
     def committed(self) -> None:

@@ -2,12 +2,19 @@
 // practice, main levels, debrief, completion code. Every action goes through the outbox; moving
 // on waits until everything is acknowledged ("saving…"). A reload resumes the same stage and
 // level, the level's clock still running.
+//
+// One page plays a session at a time (docs/experiments.md): each page load gets a page id
+// from the server and takes the session over. A page another one has taken over learns it at
+// once in this browser (a BroadcastChannel), within 3 s from another device (it polls), and from
+// the acknowledgement of anything it sends; it then stops taking input and says so, with a
+// button to take the session back. Nothing it had recorded is lost: its outbox still delivers.
 'use strict';
 
 const $ = (sel) => document.querySelector(sel);
 const params = new URLSearchParams(location.search);
-const app = { sent: [], outbox: null, sid: null, token: null, state: null, game: null, t0: 0, base: 0, timer: null };
+const app = { sent: [], outbox: null, sid: null, token: null, page: null, state: null, game: null, t0: 0, base: 0, timer: null, blocked: false };
 window.vtApp = app;
+const POLL_MS = 3000; // how often a page asks whether it still plays the session
 
 function el(tag, attrs, ...kids) {
   const e = document.createElement(tag);
@@ -36,8 +43,46 @@ function levelMs() {
 
 function send(type, payload, ms) {
   // What this page sent, for tests and debugging (the outbox holds only the unacknowledged).
-  app.sent.push({ type, payload });
+  app.sent.push({ type, payload, page: app.page });
   return app.outbox.push(type, payload, ms === undefined ? levelMs() : ms);
+}
+
+// The page's view is behind the server's (another page moved on): fetch the state, show it.
+async function outOfStep(ack, ev) {
+  if (ev.page === app.page && !app.blocked) await refresh();
+}
+
+// Another page plays the session now: take no more input, say so, offer to take it back.
+function superseded() {
+  if (app.blocked) return;
+  block(
+    'This study is open in another tab or window',
+    'Please go on there. Everything you did here is saved. If that tab or window is closed, you can go on here instead.',
+    el('button', { id: 'takeover', onclick: () => takeOver() }, 'Go on here instead'),
+  );
+}
+
+function block(title, text, ...buttons) {
+  app.blocked = true;
+  if (app.game) app.game.destroy(), (app.game = null);
+  clearInterval(app.timer);
+  const note = $('#blocked');
+  note.replaceChildren(el('div', { class: 'text' }, el('h2', {}, title), el('p', {}, text), el('div', {}, ...buttons)));
+  note.hidden = false;
+}
+
+async function takeOver() {
+  const start = await api('/api/session', { PROLIFIC_PID: params.get('PROLIFIC_PID'), STUDY_ID: params.get('STUDY_ID'), SESSION_ID: params.get('SESSION_ID') });
+  app.page = start.page;
+  app.outbox.rename(start.page);
+  if (app.bc) app.bc.postMessage({ type: 'takeover', page: app.page });
+  app.blocked = false;
+  $('#blocked').hidden = true;
+  await refresh();
+}
+
+function fatal(detail) {
+  block('Something went wrong', `The study page could not save what you did (${detail}). Please reload the page: nothing you did is lost.`, el('button', { onclick: () => location.reload() }, 'Reload'));
 }
 
 async function api(path, body) {
@@ -54,7 +99,7 @@ async function api(path, body) {
 async function refresh() {
   await app.outbox.flushed();
   app.state = await api(`/api/session/${app.sid}/state`);
-  render();
+  if (!app.blocked) render();
 }
 
 // Send, wait until stored, then ask the server where we are.
@@ -67,6 +112,13 @@ async function moveOn(type, payload) {
 function textPage(title, text, buttons) {
   const main = $('#main');
   main.replaceChildren(el('div', { class: 'text' }, el('h2', {}, title), el('p', {}, text), el('div', {}, ...buttons)));
+}
+
+// A page of the study's own text: HTML the server has sanitised (web/sanitize.py).
+function htmlPage(title, html, buttons) {
+  const body = el('div', { class: 'body' });
+  body.innerHTML = html;
+  $('#main').replaceChildren(el('div', { class: 'text' }, el('h2', {}, title), body, el('div', {}, ...buttons)));
 }
 
 function moveonButton(label, onclick, id) {
@@ -87,15 +139,16 @@ function render() {
   $('#main').dataset.stage = st.stage;
   $('#title').textContent = st.texts.title;
   const t = st.texts;
+  const h = st.texts_html || {};
   if (st.stage === 'consent') {
-    textPage('Consent', t.consent, [
+    htmlPage('Consent', h.consent || '', [
       moveonButton('I agree', () => moveOn('consent', { agree: true, version: t.consent_version }), 'agree'),
       moveonButton('I do not agree', () => moveOn('consent', { agree: false, version: t.consent_version }), 'disagree'),
     ]);
   } else if (st.stage === 'instructions') {
-    textPage('How to play', t.instructions, [moveonButton('Start the playground', () => moveOn('instructions_done'), 'continue')]);
+    htmlPage('How to play', h.instructions || '', [moveonButton('Start the playground', () => moveOn('instructions_done'), 'continue')]);
   } else if (st.stage === 'debrief') {
-    textPage('Thank you', t.debrief, [moveonButton('Finish', () => moveOn('debrief_done'), 'finish')]);
+    htmlPage('Thank you', h.debrief || '', [moveonButton('Finish', () => moveOn('debrief_done'), 'finish')]);
   } else if (st.stage === 'end') {
     finish();
   } else {
@@ -123,6 +176,12 @@ function playLevel(st) {
     else ok = local.solved || s >= limit;
     next.dataset.blocked = ok ? '' : '1';
     if (st.stage === 'practice' && !local.solved && s >= limit) next.textContent = 'End the study';
+    // S1: after the time limit, people were told they could move on.
+    if (st.stage === 'main' && !local.solved && s >= limit && !note.dataset.told) {
+      note.dataset.told = '1';
+      note.className = 'note moveon-ok';
+      note.textContent = `${fmt(limit)} have passed: you may move on to the next level.`;
+    }
     refreshButton(next);
   };
   app.game = new Game(holder, {
@@ -174,7 +233,9 @@ async function finish() {
   let done;
   for (;;) {
     try {
-      done = await api(`/api/session/${app.sid}/complete`, { next_seq: app.outbox.nextSeq });
+      // The server gives the code only when it holds every event and placement this page made.
+      const made = app.outbox.made[app.page] || { events: 0, placements: 0 };
+      done = await api(`/api/session/${app.sid}/complete`, { next_seq: app.outbox.nextSeq, page: app.page, ...made });
       break;
     } catch (e) {
       await new Promise((r) => setTimeout(r, 1000));
@@ -220,12 +281,42 @@ async function main() {
   const start = await api('/api/session', { PROLIFIC_PID: pid, STUDY_ID: study, SESSION_ID: session });
   app.sid = start.session_id;
   app.token = start.token;
-  app.outbox = new Outbox(app.sid, app.token, start.state.next_seq, setSaving);
+  app.page = start.page;
+  app.outbox = new Outbox({
+    sessionId: app.sid,
+    token: app.token,
+    page: app.page,
+    nextSeq: start.state.next_seq,
+    onChange: setSaving,
+    onSuperseded: superseded,
+    onOutOfStep: outOfStep,
+    onFatal: fatal,
+  });
+  // This browser's other tabs of the session stop at once; other devices learn it by polling.
+  if (window.BroadcastChannel) {
+    app.bc = new BroadcastChannel(`vt-session-${app.sid}`);
+    app.bc.onmessage = (m) => m.data && m.data.type === 'takeover' && m.data.page !== app.page && superseded();
+    app.bc.postMessage({ type: 'takeover', page: app.page });
+  }
+  app.poll = setInterval(async () => {
+    if (app.blocked || !app.state || app.state.stage === 'end') return;
+    const p = await api(`/api/session/${app.sid}/page`).catch(() => null);
+    if (p && p.active_page && p.active_page !== app.page) superseded();
+  }, POLL_MS);
+  // Closing or leaving the page with events not yet stored: the browser asks first.
+  window.addEventListener('beforeunload', (e) => {
+    if (app.outbox.pending()) {
+      e.preventDefault();
+      e.returnValue = '';
+    }
+  });
   app.t0 = performance.now();
   app.base = start.state.elapsed_ms;
   send('context', context());
-  for (const type of ['focus', 'blur']) window.addEventListener(type, () => send(type, {}));
-  document.addEventListener('visibilitychange', () => send('visibility', { state: document.visibilityState }));
+  // Where the participant was, so that time away from a level can be told (the clock runs on).
+  const here = () => (app.state && app.state.level) || null;
+  for (const type of ['focus', 'blur']) window.addEventListener(type, () => send(type, { level: here() }));
+  document.addEventListener('visibilitychange', () => send('visibility', { state: document.visibilityState, level: here() }));
   window.addEventListener('resize', () => checkSize());
   app.heartbeat = setInterval(() => send('heartbeat', {}), 30000);
   checkSize();
