@@ -55,6 +55,11 @@ class StoreTransport:
     def complete(self, sid, token, next_seq):
         return self._call(self.store.complete, sid, token, next_seq)
 
+    def complete_page(self, sid, token, next_seq, page, events, placements):
+        return self._call(
+            lambda: self.store.complete(sid, token, next_seq, page=page, events=events, placements=placements)
+        )
+
 
 class HttpTransport:
     """Over an httpx-like client (TestClient or httpx.Client with a base URL)."""

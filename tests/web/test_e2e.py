@@ -252,7 +252,7 @@ def test_the_outbox_keeps_events_through_a_lost_connection_and_a_reload(server, 
     me.place("obj2", 100, 450)
     page.wait_for_selector("#saving:not([hidden])")
     assert page.evaluate("vtApp.outbox.pending()") >= 2
-    stored = json.loads(page.evaluate("localStorage.getItem('vt-outbox-' + vtApp.sid)"))
+    stored = json.loads(page.evaluate("localStorage.getItem('vt-outbox-' + vtApp.sid + '-' + vtApp.page)"))
     assert [e["type"] for e in stored if e["type"] in ("placement", "reset")] == ["placement", "reset", "placement"]
     page.wait_for_timeout(1100)
     assert page.is_disabled("#next")

@@ -305,3 +305,43 @@ def test_two_servers_on_one_database_agree_on_every_session(db_url, quick_experi
     finally:
         a.close()
         b.close()
+
+
+def test_one_page_at_a_time_and_nothing_lost(store):
+    # Two pages of one session (two tabs, or two devices): each opening gives a page id and
+    # takes the session over; the older page's events are stored, flagged superseded.
+    t = StoreTransport(store)
+    st, first = t.start("PG1")
+    st2, second = t.start("PG1")
+    assert st == st2 == 200 and first["session_id"] == second["session_id"]
+    sid, tok, old, new = first["session_id"], first["token"], first["page"], second["page"]
+    assert old != new and store.page(sid, tok)["active_page"] == new
+    ev = lambda seq, type_, page, **kw: {"seq": seq, "type": type_, "page": page, "payload": kw}  # noqa: E731
+    status, ack = t.event(sid, tok, ev(0, "heartbeat", old))
+    assert status == 200 and ack["stored"] and ack["superseded"] is True
+    status, ack = t.event(sid, tok, ev(1, "consent", new, agree=True, version="1"))
+    assert status == 200 and ack["accepted"] and "superseded" not in ack
+    # The old page, numbering from what it knew, collides: told where to go on, it sends again.
+    status, body = t.event(sid, tok, ev(1, "heartbeat", old))
+    assert status == 409 and body["expected"] == 2
+    status, ack = t.event(sid, tok, ev(2, "heartbeat", old))
+    assert status == 200 and ack["superseded"]
+    # Identical events of two pages are two events (their digests differ by page).
+    status, ack = t.event(sid, tok, ev(3, "heartbeat", new))
+    assert status == 200 and ack["seq"] == 3
+    # The code needs every event and placement of the asking page: the new page made 2 events.
+    status, _ = t.event(sid, tok, ev(4, "withdraw", new))
+    assert status == 200
+    status, body = t.complete_page(sid, tok, 5, new, 4, 0)
+    assert status == 409 and "the page made 4, the server holds 3" in body["detail"]
+    status, body = t.complete_page(sid, tok, 5, new, 3, 0)
+    assert status == 200 and body["code"] == "C2WITHDRAWN"
+    with store.tx() as db:
+        pages = db.execute(sa.text("select page from pages where session_id = :s order by id"), {"s": sid}).scalars()
+        assert list(pages) == [old, new]
+        by_page = dict(
+            db.execute(
+                sa.text("select page, count(*) from events where session_id = :s group by page"), {"s": sid}
+            ).all()
+        )
+    assert by_page == {old: 2, new: 3}
