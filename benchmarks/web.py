@@ -8,7 +8,10 @@ are asyncio connections, light enough to leave the 2 cores to the server (partic
 browsers run on their own machines).
 
     .venv/bin/python benchmarks/web.py [--clients 100] [--placements 5] [--think 0] [--db URL]
-                                       [--event placement|heartbeat]
+                                       [--postgres] [--event placement|heartbeat]
+
+--postgres: a throw-away PostgreSQL server (Debian's binaries, as the tests start one) instead
+of SQLite; --db URL: a database of your own.
 
 --think S: each client waits a random (exponential, seeded) S seconds on average before each
 placement, as a participant does (the paper's: about 4.5 placements in a minute or so); 0 sends
@@ -90,12 +93,12 @@ async def client(host, port, i: int, n: int, positions, think: float, lat: list[
     rng = random.Random(i)
     c = Conn(host, port)
     _, r = await c.request("POST", "/api/session", {"PROLIFIC_PID": f"B{i}", "STUDY_ID": "BENCH", "SESSION_ID": "x"})
-    sid, seq = r["session_id"], r["state"]["next_seq"]
+    sid, seq, page = r["session_id"], r["state"]["next_seq"], r["page"]
     h = {"X-Session-Token": r["token"]}
 
     async def send(type_, payload):
         nonlocal seq
-        ev = {"seq": seq, "type": type_, "payload": payload, "client_ms": 1000}
+        ev = {"seq": seq, "type": type_, "payload": payload, "client_ms": 1000, "page": page}
         for _ in range(20):
             t = time.perf_counter()
             try:
@@ -154,6 +157,7 @@ def main() -> None:
     ap.add_argument("--placements", type=int, default=5)
     ap.add_argument("--think", type=float, default=0.0)
     ap.add_argument("--db", default=None)
+    ap.add_argument("--postgres", action="store_true", help="a throw-away PostgreSQL server (Debian's binaries)")
     ap.add_argument(
         "--event", choices=["placement", "heartbeat"], default="placement", help="heartbeat: the store alone"
     )
@@ -162,6 +166,16 @@ def main() -> None:
     EVENT = args.event
     level = load_level(Path(SUITE).parent.parent / "web" / "experiments" / "Playground.json")
     positions = [(t, (x, y)) for t in level.tools for x in (150, 300, 450) for y in (350, 450, 550)]
+    pg = None
+    if args.postgres:
+        from pgserver import PostgresServer, find_bin
+
+        bindir = find_bin()
+        if bindir is None:
+            raise SystemExit("--postgres needs Debian's postgresql (make setup installs it)")
+        pg = PostgresServer(bindir)
+        pg.start()
+        args.db = pg.create_database("bench")
     with tempfile.TemporaryDirectory() as d:
         db = args.db or str(Path(d) / "bench.db")
         srv = ServerProcess(db, None).start()
@@ -182,12 +196,15 @@ def main() -> None:
             status = backlog(srv.url)
         finally:
             srv.stop()
+            if pg is not None:
+                pg.stop()
     lat.sort()
     q = statistics.quantiles(lat, n=100)
     out = {
         "clients": args.clients,
         "think_s": args.think,
         "event": args.event,
+        "store": "postgresql" if (args.db or "").startswith("postgres") else "sqlite",
         "placements_recorded": len(lat),
         "errors": len(errors),
         "p50_ms": round(q[49] * 1000, 1),

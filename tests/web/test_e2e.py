@@ -200,6 +200,9 @@ def test_a_participant_plays_through_and_the_export_matches(server, browser, tmp
             page.wait_for_selector(".note.success", timeout=30000)
             if i == 0:
                 me.shot("7-success")
+        if i == 2:  # unsolved: once the time limit has passed the page says they may move on (S1)
+            page.wait_for_selector(".note.moveon-ok", timeout=30000)
+            assert "you may move on" in page.inner_text("#note")
         me.next()
 
     page.wait_for_selector("#finish")

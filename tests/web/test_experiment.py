@@ -65,3 +65,27 @@ def test_yaml_configs_and_bad_files(tmp_path):
         load_experiment(p)
     with pytest.raises(ExperimentError, match="cannot read"):
         load_experiment(tmp_path / "missing.json")
+
+
+def test_the_papers_design_on_the_published_files_pairs_the_levels_by_name(tool_games, tmp_path):
+    # The release's files carry no meta.pair: the A/B pairs come from their names, so each
+    # participant sees the 8 unpaired levels and one level of each of the 6 pairs (14, S1.1).
+    import random
+
+    levels = tool_games / "levels"
+    cfg = {
+        "levels": [
+            str(levels / "Original"),
+            str(levels / "Fork" / "Towers_A.json"),
+            str(levels / "Fork" / "Towers_B.json"),
+        ]
+    }
+    (tmp_path / "paper.json").write_text(json.dumps(cfg))
+    exp = load_experiment(tmp_path / "paper.json")
+    assert "8 unpaired levels and one level of each of 6 A/B pairs" in exp.design_summary()
+    for seed in range(20):
+        main = [s["level"] for s in exp.plan(random.Random(seed)) if s["stage"] == "main"]
+        assert len(main) == 14
+        for base in ("Falling", "Launch", "Prevention", "Shafts", "Table", "Towers"):
+            assert sum(m.startswith(base + "_") for m in main) == 1, (seed, main)
+    assert exp.levels["Launch_A"].variant == "A" and exp.levels["Launch_B"].pair == "Launch_A"

@@ -64,10 +64,10 @@ class Served:
         else:
             raise AssertionError(f"{' '.join(words)} did not answer")
 
-    def play(self):
+    def play(self, pid: str = "pilot1"):
         """Open the page and play a little, as the pilot step says (consent, a placement)."""
         with httpx.Client(base_url=self.url, timeout=30) as c:
-            p = Participant(HttpTransport(c), "pilot1", study="pilot")
+            p = Participant(HttpTransport(c), pid, study="pilot")
             p.send("consent", {"agree": True, "version": "2026-01"})
             p.send("instructions_done")
             assert p.place("obj1", 300.0, 400.0, False)["accepted"]
@@ -145,6 +145,12 @@ def test_a_newcomer_runs_the_commands_of_the_page(tmp_path, request):
                 done.append("export")
             elif words[0] == "curl":
                 words = [w.replace("https://your.server", current.url).replace("TOKEN", current.token) for w in words]
+                if any("/admin/prolific/" in w for w in words):  # by Prolific ID: a second pilot's
+                    current.play("pilot2")
+                    words = [
+                        re.sub(r"/admin/prolific/[^?]+\?study=STUDY_ID", "/admin/prolific/pilot2?study=pilot", w)
+                        for w in words
+                    ]
                 r = subprocess.run(["curl", "-sS", *words[1:]], capture_output=True, text=True, timeout=60)
                 assert r.returncode == 0, r.stderr
                 assert json.loads(r.stdout)["events_deleted"] >= 3, r.stdout

@@ -209,3 +209,85 @@ def test_the_server_resimulates_in_the_background_and_reports_the_backlog(client
         time.sleep(0.05)
     assert status["resimulation"]["pending"] == 0 and status["resimulation"]["worker_running"]
     assert status["resimulation"]["placements"] == 1 and status["commits"]["events"] >= 3
+
+
+def test_texts_are_sanitised_html():
+    from virtualtools.web.sanitize import safe_html
+
+    assert safe_html("First.\n\nSecond\nline.") == "<p>First.</p><p>Second<br>line.</p>"
+    dirty = (
+        '<p onclick="x()">Hi <b>you</b><script>steal()</script><img src=x onerror=y> <a href="javascript:z">a</a></p>'
+    )
+    clean = safe_html(dirty)
+    assert clean.startswith("<p>Hi <b>you</b>") and "steal" not in clean and "onclick" not in clean
+    assert "<img" not in clean and "&lt;img" in clean  # shown as text, never a tag
+    assert "javascript" not in clean and "<a>a</a>" in clean
+    assert safe_html('<a href="https://x.org/a?b=1&c=2">x</a>') == (
+        '<a href="https://x.org/a?b=1&amp;c=2" target="_blank" rel="noopener noreferrer">x</a>'
+    )
+    assert safe_html("<ul><li>one<li>two</ul>").count("</li>") >= 1 and safe_html("<b>open").endswith("</b>")
+
+
+def test_the_admin_sees_each_participant_and_can_delete_by_prolific_id(client):
+    p = Participant(HttpTransport(client), "PROLIFIC5F9A")
+    p.send("consent", {"agree": True, "version": "1"})
+    p.send("instructions_done")
+    level = p.state()["level"]
+    # Away from the level for 2 s of its clock, then a placement: the export says so.
+    p.send("visibility", {"state": "hidden", "level": level}, 1000)
+    p.send("visibility", {"state": "visible", "level": level}, 3000)
+    p.place("obj1", 300.0, 400.0, False, 4000)
+    page = client.get("/admin/participant/Subj_1", params={"token": ADMIN})
+    assert page.status_code == 200 and "PROLIFIC5F9A" in page.text and "Playground" in page.text
+    assert "refresh" in page.text and "Subj_1/placements.csv" in page.text
+    mine = list(csv.DictReader(io.StringIO(admin(client, "/admin/participant/Subj_1/events.csv").text)))
+    assert [e["type"] for e in mine] == ["consent", "instructions_done", "visibility", "visibility", "placement"]
+    rows = list(csv.DictReader(io.StringIO(admin(client, "/admin/participant/Subj_1/placements.csv").text)))
+    assert rows == []  # the playground is not in the main placements
+    (placed,) = [r for r in admin(client, "/admin/placements.json").json() if r["ID"] == "Subj_1"]
+    assert placed["hidden_ms"] == 2000
+    # The mapping, for the admin only, and never in the data exports.
+    mapping = list(csv.DictReader(io.StringIO(admin(client, "/admin/participants.csv").text)))
+    assert mapping[0]["pseudonym"] == "Subj_1" and mapping[0]["prolific_pid"] == "PROLIFIC5F9A"
+    for data in ("/admin/export.csv", "/admin/events.csv", "/admin/sessions.csv"):
+        assert "PROLIFIC5F9A" not in admin(client, data).text
+    assert client.get("/admin/participant/Nobody", params={"token": ADMIN}).status_code == 404
+    assert client.delete("/admin/prolific/PROLIFIC5F9A").status_code == 403
+    r = client.delete("/admin/prolific/NOPE", headers={"Authorization": f"Bearer {ADMIN}"})
+    assert r.status_code == 404 and "NOPE" in r.json()["detail"]
+    r = client.delete("/admin/prolific/PROLIFIC5F9A", headers={"Authorization": f"Bearer {ADMIN}"})
+    assert r.status_code == 200 and r.json()["events_deleted"] == 5 and r.json()["pseudonym"] == "Subj_1"
+    assert list(csv.DictReader(io.StringIO(admin(client, "/admin/participants.csv").text))) == []
+
+
+def test_with_prolific_ids_hidden_nobody_sees_the_mapping(tmp_path, quick_config):
+    from virtualtools.web.experiment import load_experiment
+
+    cfg = json.loads(quick_config.read_text()) | {"data_protection": {"prolific_ids": "none"}}
+    cfg["levels"] = [str(p) for p in cfg["levels"]]
+    (tmp_path / "c.json").write_text(json.dumps(cfg))
+    app = create_app(load_experiment(tmp_path / "c.json"), str(tmp_path / "e.db"), admin_token=ADMIN, seed=1)
+    with TestClient(app, raise_server_exceptions=False) as c:
+        Participant(HttpTransport(c), "HIDDENPID").send("consent", {"agree": True, "version": "1"})
+        assert "HIDDENPID" not in c.get("/admin", params={"token": ADMIN}).text
+        assert "HIDDENPID" not in c.get("/admin/participant/Subj_1", params={"token": ADMIN}).text
+        r = admin(c, "/admin/participants.csv")
+        assert r.status_code == 403 and "none" in r.json()["detail"]
+        r = c.delete("/admin/prolific/HIDDENPID", headers={"Authorization": f"Bearer {ADMIN}"})
+        assert r.status_code == 200  # deletion by Prolific ID still works
+
+
+def test_vtools_serve_says_in_one_line_that_the_port_is_in_use(tmp_path):
+    import socket
+    import subprocess
+    import sys
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        cmd = [sys.executable, "-m", "virtualtools.cli", "serve", "--db", str(tmp_path / "x.db"), "--port", str(port)]
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1 and r.stdout == "", (r.stdout, r.stderr)
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()] and "cannot listen on 127.0.0.1" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "x.db").exists()

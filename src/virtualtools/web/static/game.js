@@ -11,9 +11,11 @@ const COLORS = { black: '#000', blue: '#1f4fe0', red: '#e01f1f', green: '#2bb24c
 
 class Game {
   // opts: {level (the level's JSON), onPlace(tool, x, y, success), onIllegal(tool, x, y, reason),
-  //        onReset(), onSuccess(), pointerTypes: ['mouse', 'pen'] (add 'touch' to opt in)}
+  //        onReset(), onSuccess(), pointerTypes: ['mouse', 'pen'] (add 'touch' to opt in),
+  //        below: px the page keeps under the scene (its buttons; 110 by default)}
   constructor(container, opts) {
     this.opts = opts;
+    this.container = container;
     this.levelJson = opts.level;
     this.level = VTCore.prepareLevel(opts.level);
     this.tools = Object.keys(this.level.tools);
@@ -57,10 +59,13 @@ class Game {
 
   // Scale to the window, keeping world coordinates exact: the backing store is in device
   // pixels (devicePixelRatio), drawing is in logical units (the scene's 600 plus the panel).
+  // The scene fills what is left of the window from where the page put it.
   fit() {
     const w = WORLD + PANEL;
-    const availW = Math.max(320, window.innerWidth - 40);
-    const availH = Math.max(240, window.innerHeight - 170);
+    const r = this.container.getBoundingClientRect();
+    const below = this.opts.below === undefined ? 110 : this.opts.below;
+    const availW = Math.max(320, window.innerWidth - Math.max(r.left, 0) - 24);
+    const availH = Math.max(240, window.innerHeight - Math.max(r.top, 0) - below);
     this.scale = Math.min(availW / w, availH / WORLD, 1.5);
     const dpr = window.devicePixelRatio || 1;
     this.canvas.style.width = `${w * this.scale}px`;
