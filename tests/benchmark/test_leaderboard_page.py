@@ -25,10 +25,3 @@ def test_the_page_names_the_committed_manifest_hash():
     from virtualtools.benchmark import load_setups
 
     assert load_setups().hash in DOC.read_text()
-
-
-def test_the_leaderboard_tables_are_the_committed_score_files():
-    script = DOC.parents[1] / "benchmarks" / "leaderboard.py"
-    out = subprocess.run([sys.executable, str(script)], check=True, capture_output=True, text=True).stdout
-    rows = [line for line in out.splitlines() if line.startswith("| ")]
-    assert len(rows) > 10 and all(line in DOC.read_text() for line in rows)

@@ -1,8 +1,12 @@
 """Scoring attempt logs: the metrics' definitions, the exact geometric baseline against seeded
-sampling, malformed logs refused with a message naming the problem, paired tests, the CLI."""
+sampling, malformed logs refused with a message naming the problem, paired tests, the CLI.
+
+The logs here are made up (every placement at one point, its outcome chosen), so they are
+scored with ``trust_outcomes``; test_verify.py has the engine check them."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -65,7 +69,7 @@ def test_a_log_is_scored_per_level_then_per_fold(tmp_path):
     s = load_setups()
     # Fold f: a level is solved at attempt f + 1 in run 0 and never in run 1.
     path = write(log(lambda f, lv, r: f + 1 if r == 0 else None, runs=2), tmp_path)
-    res = score_log(path, s, SETUP)
+    res = score_log(path, s, SETUP, trust_outcomes=True)
     assert list(res.per_fold.index) == list(range(10))
     for f in range(10):
         expect = level_metrics(np.array([f + 1.0, math.inf]))
@@ -83,7 +87,7 @@ def test_illegal_rows_and_rows_after_a_success_do_not_count(tmp_path):
     df = log(lambda f, lv, r: 2)
     extra = df[df["attempt"] == 1].assign(outcome="illegal", attempt="", simulations=5)
     after = df[df["attempt"] == 2].assign(attempt=3, outcome="failure")
-    res = score_log(write(pd.concat([df, extra, after]), tmp_path), s, SETUP)
+    res = score_log(write(pd.concat([df, extra, after]), tmp_path), s, SETUP, trust_outcomes=True)
     assert res.per_fold["solved10"].eq(1).all() and res.per_fold["attempts"].eq(2).all()
     assert res.per_fold["sims_per_attempt"].eq((3 + 3 + 5) / 2).all()
     assert any("after a run's first success" in n for n in res.notes)
@@ -112,29 +116,33 @@ def test_illegal_rows_and_rows_after_a_success_do_not_count(tmp_path):
 def test_a_malformed_log_is_refused_with_what_is_wrong(tmp_path, edit, message):
     df = edit(log(lambda f, lv, r: 3))
     with pytest.raises(LogError, match=message):
-        score_log(write(df, tmp_path), load_setups(), SETUP)
+        score_log(write(df, tmp_path), load_setups(), SETUP, trust_outcomes=True)
 
 
 def test_an_empty_or_absent_file_is_refused(tmp_path):
     (tmp_path / "empty.csv").write_text("")
     with pytest.raises(LogError, match="empty.csv: not a readable CSV"):
-        score_log(tmp_path / "empty.csv", load_setups(), SETUP)
+        score_log(tmp_path / "empty.csv", load_setups(), SETUP, trust_outcomes=True)
     with pytest.raises(LogError, match="absent.csv: no such file"):
-        score_log(tmp_path / "absent.csv", load_setups(), SETUP)
+        score_log(tmp_path / "absent.csv", load_setups(), SETUP, trust_outcomes=True)
 
 
 def test_a_partial_log_is_scored_only_when_asked(tmp_path):
     path = write(log(lambda f, lv, r: 1, folds={0, 1}), tmp_path)
     with pytest.raises(LogError, match="every fold is scored"):
-        score_log(path, load_setups(), SETUP)
-    res = score_log(path, load_setups(), SETUP, partial=True)
+        score_log(path, load_setups(), SETUP, trust_outcomes=True)
+    res = score_log(path, load_setups(), SETUP, partial=True, trust_outcomes=True)
     assert list(res.per_fold.index) == [0, 1] and any("partial" in n for n in res.notes)
 
 
 def test_paired_tests_see_a_better_agent(tmp_path):
     s = load_setups()
-    a = score_log(write(log(lambda f, lv, r: None if (f + hash(lv)) % 3 else 5), tmp_path, "a.csv"), s, SETUP)
-    b = score_log(write(log(lambda f, lv, r: 1 if (f + hash(lv)) % 4 else 2), tmp_path, "b.csv"), s, SETUP)
+    a = score_log(
+        write(log(lambda f, lv, r: None if (f + hash(lv)) % 3 else 5), tmp_path, "a.csv"), s, SETUP, trust_outcomes=True
+    )
+    b = score_log(
+        write(log(lambda f, lv, r: 1 if (f + hash(lv)) % 4 else 2), tmp_path, "b.csv"), s, SETUP, trust_outcomes=True
+    )
     tests = {(t.metric, t.unit): t for t in paired(a, b)}
     t = tests[("auccess10", "folds")]
     assert t.n == 10 and t.diff > 0.5 and t.t_p < 1e-4 and t.wilcoxon_p < 0.01
@@ -147,11 +155,11 @@ def test_the_cli_scores_compares_and_refuses_in_one_line(tmp_path):
     runner = CliRunner()
     a = write(log(lambda f, lv, r: 4), tmp_path, "a.csv")
     b = write(log(lambda f, lv, r: 1 + f % 2), tmp_path, "b.csv")
-    out = runner.invoke(app, ["evaluate", "--runs", str(a), "--json", str(tmp_path / "a.json")])
+    out = runner.invoke(app, ["evaluate", "--runs", str(a), "--json", str(tmp_path / "a.json"), "--trust-outcomes"])
     assert out.exit_code == 0, out.output
     assert "within_template: 10 fold(s)" in out.output and "AUCCESS@10" in out.output
-    assert (tmp_path / "a.json").is_file()
-    out = runner.invoke(app, ["compare", str(a), str(b)])
+    assert "UNVERIFIED" in out.output and json.loads((tmp_path / "a.json").read_text())["verified"] is False
+    out = runner.invoke(app, ["compare", str(a), str(b), "--trust-outcomes"])
     assert out.exit_code == 0, out.output
     assert "Wilcoxon p" in out.output and "AUCCESS@10" in out.output
     bad = write(log(lambda f, lv, r: 4).drop(columns="tool"), tmp_path, "bad.csv")
@@ -164,7 +172,7 @@ def test_the_cli_scores_compares_and_refuses_in_one_line(tmp_path):
 def test_human_fit_metrics_on_the_levels_with_peoples_data(tmp_path, humans):
     s = load_setups()
     path = write(log(lambda f, lv, r: 1 + (len(lv) + r) % 6, setup="generated_to_people", runs=4), tmp_path)
-    res = score_log(path, s, "generated_to_people", people=humans)
+    res = score_log(path, s, "generated_to_people", people=humans, trust_outcomes=True)
     for k in ("total_abcs", "attempt_rmse", "accuracy_rmse", "r_attempts"):
         assert k in res.per_fold.columns and np.isfinite(res.per_fold[k]).all()
     assert 0 < res.per_fold["total_abcs"].iloc[0] < 20
@@ -172,10 +180,12 @@ def test_human_fit_metrics_on_the_levels_with_peoples_data(tmp_path, humans):
 
 def test_paired_tests_need_the_same_setup_and_folds(tmp_path):
     s = load_setups()
-    a = score_log(write(log(lambda f, lv, r: 2), tmp_path, "a.csv"), s, SETUP)
-    part = score_log(write(log(lambda f, lv, r: 2, folds={0, 1}), tmp_path, "p.csv"), s, SETUP, partial=True)
+    a = score_log(write(log(lambda f, lv, r: 2), tmp_path, "a.csv"), s, SETUP, trust_outcomes=True)
+    part = score_log(
+        write(log(lambda f, lv, r: 2, folds={0, 1}), tmp_path, "p.csv"), s, SETUP, partial=True, trust_outcomes=True
+    )
     with pytest.raises(LogError, match="needs the same folds"):
         paired(a, part)
     other = write(log(lambda f, lv, r: 2, setup="cross_template"), tmp_path, "c.csv")
-    out = CliRunner().invoke(app, ["compare", str(tmp_path / "a.csv"), str(other)])
+    out = CliRunner().invoke(app, ["compare", str(tmp_path / "a.csv"), str(other), "--trust-outcomes"])
     assert out.exit_code == 1 and "is a log of 'within_template' but" in out.output

@@ -48,6 +48,13 @@ class Served:
         words[words.index("--port") + 1] = str(self.port)
         self.url = f"http://127.0.0.1:{self.port}"
         self.proc = subprocess.Popen(words, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            self._wait_until_up(words)
+        except BaseException:
+            self.stop()  # a server that never answered is stopped too
+            raise
+
+    def _wait_until_up(self, words):
         # It prints the design, a participant link and "admin: http://HOST:PORT/admin?token=TOKEN".
         lines = [self.proc.stdout.readline() for _ in range(3)]
         assert lines[0].startswith("experiment ") and "participant link: http://" in lines[1], lines

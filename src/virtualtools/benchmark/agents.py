@@ -11,7 +11,7 @@ placed tool) those agents sample from the uniform prior instead, with a note.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -61,14 +61,17 @@ def agent_log(
     people_levels: str | Path | None = None,
     executor: Any = None,
     progress: Callable[[int], None] | None = None,
+    folds: Sequence[int] | None = None,
 ) -> pd.DataFrame:
     """``runs`` runs of ``agent`` (a name of ``vtools run --agent``) on every test level of every
     fold of ``setup``, ``attempts`` placements at most: the attempt log (``COLUMNS`` + run)."""
     from ..agents.base import run_seed
     from ..agents.ssup import VARIANTS
     from ..world.executors import resolve_executor
+    from .baselines import chosen_folds
 
-    levels = {n: setups.level(n, people_levels) for n in setups.test_levels(setup)}
+    chosen = chosen_folds(setups, setup, folds)
+    levels = {n: setups.level(n, people_levels) for n in dict.fromkeys(lv for f in chosen for lv in f.test)}
     # The object prior needs a dynamic object; a level whose target is the placed tool itself
     # (the Delivery template) has none, so the SSUP family samples uniformly there instead.
     switched: list[str] = []
@@ -77,7 +80,7 @@ def agent_log(
     configs = {n: {**(config or {}), "prior": "uniform"} if n in switched else config for n in levels}
     jobs = [
         _Job(agent, configs[lv], levels[lv], setup, f.index, r, run_seed(seed, f"{f.index}/{lv}", r), attempts)
-        for f in setups.setup(setup)
+        for f in chosen
         for lv in f.test
         for r in range(runs)
     ]

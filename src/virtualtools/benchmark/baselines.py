@@ -79,23 +79,32 @@ def random_baseline(
     people: str | Path | None = None,
     executor: Any = None,
     progress: Callable[[str, float], None] | None = None,
+    folds: Sequence[int] | None = None,
 ) -> Result:
-    """The exact random baseline on every fold of ``setup``; with ``people`` (a
-    FullGameSuccessData.csv) also its human-fit metrics (guessing scored like a 10-attempt run)."""
+    """The exact random baseline on every fold of ``setup`` (or the ``folds`` given); with
+    ``people`` (a FullGameSuccessData.csv) also its human-fit metrics (guessing scored like a
+    10-attempt run)."""
+    chosen = chosen_folds(setups, setup, folds)
     p: dict[str, float] = {}
-    for name in setups.test_levels(setup):
+    for name in dict.fromkeys(lv for f in chosen for lv in f.test):
         rates = guessing_rate(setups.level(name, people_levels), executor=executor)
         p[name] = float(np.mean(list(rates.values())))
         if progress:
             progress(name, p[name])
-    rows = [{"fold": f.index, "level": lv, **geometric_metrics(p[lv])} for f in setups.setup(setup) for lv in f.test]
+    rows = [{"fold": f.index, "level": lv, **geometric_metrics(p[lv])} for f in chosen for lv in f.test]
     result = from_level_metrics(setup, "exact random (guessing with replacement)", pd.DataFrame(rows))
     if people is not None:
-        _guessing_fit(result, setups, setup, p, people)
+        _guessing_fit(result, setups, chosen, p, people)
     return result
 
 
-def _guessing_fit(result: Result, setups: Setups, setup: str, p: dict[str, float], people: str | Path) -> None:
+def chosen_folds(setups: Setups, setup: str, folds: Sequence[int] | None) -> tuple:
+    """The folds of ``setup`` to play: all, or those numbered in ``folds``."""
+    every = setups.setup(setup)
+    return every if folds is None else tuple(setups.fold(setup, int(i)) for i in folds)
+
+
+def _guessing_fit(result: Result, setups: Setups, chosen: tuple, p: dict[str, float], people: str | Path) -> None:
     from ..analysis.loading import Dataset, read_people
     from ..analysis.metrics import compare
     from ..analysis.outcomes import Conventions, GuessingOutcomes
@@ -103,7 +112,7 @@ def _guessing_fit(result: Result, setups: Setups, setup: str, p: dict[str, float
 
     humans = read_people(people)
     fit = []
-    for f in setups.setup(setup):
+    for f in chosen:
         lv = sorted(x for x in f.test if x in setups.people and x in humans.outcomes)
         if lv:
             ds = Dataset("guessing", "exact", {x: GuessingOutcomes(p[x], capped=True) for x in lv})
@@ -189,7 +198,7 @@ def ranking_log(
 ) -> pd.DataFrame:
     """The cache-ranking baseline's attempt log on every fold of ``setup`` (or the ``folds``
     given), in ``COLUMNS``; ``cache``: read and keep the candidates' outcomes in the cache."""
-    chosen = [f for f in setups.setup(setup) if folds is None or f.index in folds]
+    chosen = chosen_folds(setups, setup, folds)
     names: dict[str, None] = {}
     for f in chosen:
         names.update(dict.fromkeys(f.train + f.test))
@@ -217,7 +226,7 @@ def ranking_log(
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
-def people_result(setups: Setups, setup: str, people: str | Path) -> Result:
+def people_result(setups: Setups, setup: str, people: str | Path, *, folds: Sequence[int] | None = None) -> Result:
     """People's own row on the test levels with people's data: their solve counts (counted
     placements, PAPER-METRICS H3-H5) scored as an agent's, fold by fold (they are the same in
     every fold). People had 120 s and no attempt limit, so their curve goes on after 10."""
@@ -226,7 +235,7 @@ def people_result(setups: Setups, setup: str, people: str | Path) -> Result:
 
     humans = read_people(people)
     rows = []
-    for f in setups.setup(setup):
+    for f in chosen_folds(setups, setup, folds):
         for lv in f.test:
             if lv in setups.people and lv in humans.outcomes:
                 rows.append({"fold": f.index, "level": lv, **level_metrics(humans.outcomes[lv].solve_at)})
@@ -234,4 +243,6 @@ def people_result(setups: Setups, setup: str, people: str | Path) -> Result:
         from .setups import SetupError
 
         raise SetupError(f"no test level of {setup!r} has people's data in {people}")
-    return from_level_metrics(setup, f"people ({people})", pd.DataFrame(rows), humans.notes)
+    result = from_level_metrics(setup, f"people ({Path(people).name})", pd.DataFrame(rows), humans.notes)
+    result.verified = None  # their recorded outcomes: nothing an engine could check
+    return result

@@ -19,7 +19,7 @@ depends on the level. No simulation is imagined (``simulations`` = 0); the train
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import VirtualToolsError
-from .baselines import MAX_ATTEMPTS, PER_TOOL, candidates, outcomes
+from .baselines import MAX_ATTEMPTS, PER_TOOL, candidates, chosen_folds, outcomes
 from .scoring import COLUMNS
 from .setups import Setups
 
@@ -81,12 +81,19 @@ def candidate_env(observations: np.ndarray, rewards: np.ndarray) -> Any:
     return CandidateEnv()
 
 
+PPO = {"n_steps": 512, "batch_size": 128, "ent_coef": 0.01}  # SB3's defaults otherwise
+
+
 def train(observations: np.ndarray, rewards: np.ndarray, *, steps: int = STEPS, seed: int = 0) -> Any:
-    """PPO trained on the bandit of :func:`candidate_env` for ``steps`` steps."""
+    """PPO trained on the bandit of :func:`candidate_env` for ``steps`` steps (deterministic
+    torch: one thread, so a training depends only on its seed on a given machine)."""
     sb3 = _import_sb3()
+    from ..agents.dqn import deterministic_torch
+
     env = candidate_env(observations, rewards)
-    model = sb3.PPO("MlpPolicy", env, n_steps=512, batch_size=128, ent_coef=0.01, seed=seed, verbose=0, device="cpu")
-    model.learn(total_timesteps=steps)
+    with deterministic_torch():
+        model = sb3.PPO("MlpPolicy", env, **PPO, seed=seed, verbose=0, device="cpu")
+        model.learn(total_timesteps=steps)
     return model
 
 
@@ -95,7 +102,9 @@ def order(model: Any, observation: np.ndarray) -> np.ndarray:
     candidate order)."""
     import torch
 
-    with torch.no_grad():
+    from ..agents.dqn import deterministic_torch
+
+    with deterministic_torch(), torch.no_grad():
         obs, _ = model.policy.obs_to_tensor(observation)
         probs = model.policy.get_distribution(obs).distribution.probs[0].cpu().numpy()
     return np.argsort(-probs, kind="stable")
@@ -112,12 +121,14 @@ def sb3_log(
     people_levels: str | Path | None = None,
     executor: Any = None,
     progress: Callable[[str], None] | None = None,
+    folds: Sequence[int] | None = None,
 ) -> pd.DataFrame:
     """The SB3 agent's attempt log on every fold of ``setup`` (``COLUMNS``): one PPO model per
     fold, trained on the fold's training levels with seed ``seed + fold``."""
     _import_sb3()
+    chosen = chosen_folds(setups, setup, folds)
     names: dict[str, None] = {}
-    for f in setups.setup(setup):
+    for f in chosen:
         names.update(dict.fromkeys(f.train + f.test))
     table = {}
     for name in names:
@@ -125,7 +136,7 @@ def sb3_log(
         table[name] = (level.tool_order, level_observation(level), outcomes(level, per_tool, seed, executor))
     slots, pts = candidates(per_tool, seed)
     rows = []
-    for f in setups.setup(setup):
+    for f in chosen:
         model = train(
             np.array([table[n][1] for n in f.train]),
             np.array([table[n][2]["reward"] for n in f.train]),
@@ -146,6 +157,8 @@ def sb3_log(
         if progress:
             progress(f"fold {f.index}: trained and played")
     log = pd.DataFrame(rows, columns=list(COLUMNS))
+    log.attrs["config"] = {"per_tool": per_tool, "steps": steps, "max_attempts": max_attempts, "algorithm": "PPO",
+                           **PPO, "training_seed": "seed + fold"}  # fmt: skip
     log.attrs["notes"] = [
         f"note: sb3 = PPO over the {3 * per_tool} cache candidates (seed {seed}), {steps} steps per fold, "
         "observation = object features"

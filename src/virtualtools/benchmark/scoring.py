@@ -18,8 +18,10 @@ do in the paper). A log with fewer than K attempts scores the missing ones as fa
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -88,6 +90,10 @@ class Result:
     per_level: pd.DataFrame  # columns fold, level, *METRICS
     per_fold: pd.DataFrame  # index fold, columns METRICS (+ HUMAN_METRICS)
     notes: list[str] = field(default_factory=list)
+    # True: every counted outcome was given by the engine (verified, or computed by it);
+    # False: scored as the log claims (trust_outcomes); None: not an agent's log (people's row).
+    verified: bool | None = True
+    verification: Any = None  # the verify.Verification of a verified log
 
     def summary(self) -> dict[str, tuple[float, float]]:
         """Metric -> (mean, sd over folds; sd with ddof 1, NaN for one fold)."""
@@ -100,10 +106,12 @@ class Result:
         return out
 
     def table(self) -> str:
-        """The summary as aligned text lines."""
-        lines = [f"{self.setup}: {len(self.per_fold)} fold(s), {self.source}"]
+        """The summary as aligned text lines (mean ± sd over folds; the mean alone for one fold)."""
+        status = {True: "", False: ", UNVERIFIED (outcomes as the log claims them)", None: ""}[self.verified]
+        lines = [f"{self.setup}: {len(self.per_fold)} fold(s), {self.source}{status}"]
         for c, (m, sd) in self.summary().items():
-            lines.append(f"  {LABELS.get(c, c):<26} {m:8.4f} ± {sd:.4f}")
+            spread = f" ± {sd:.4f}" if math.isfinite(sd) else ""
+            lines.append(f"  {LABELS.get(c, c):<26} {m:8.4f}{spread}")
         return "\n".join(lines)
 
 
@@ -206,10 +214,31 @@ def score_log(
     *,
     people: str | Path | None = None,
     partial: bool = False,
+    levels: str | Path | None = None,
+    trust_outcomes: bool = False,
+    executor: Any = None,
+    cache: bool = True,
+    progress: Callable[[str], None] | None = None,
 ) -> Result:
     """Score the log at ``path`` on ``setup``; with ``people`` (a FullGameSuccessData.csv) also
-    the human-fit metrics on the test levels that have people's data."""
+    the human-fit metrics on the test levels that have people's data.
+
+    The counted placements are first played again with the engine (:mod:`.verify`; ``levels``
+    is the folder of the levels with people's data, ``executor`` runs the simulations,
+    ``cache`` keeps their outcomes) and a log claiming an outcome the engine does not give is
+    refused with :class:`~.verify.VerificationError`. ``trust_outcomes`` scores the claims
+    as they are and marks the result unverified."""
     df, notes = read_log(path, setups, setup, partial=partial)
+    report = None
+    if trust_outcomes:
+        notes.append(f"note: {path}: scored as the log claims, not verified with the engine (--trust-outcomes)")
+    else:
+        from .verify import refusal, verify
+
+        report = verify(df, setups, people_levels=levels, executor=executor, cache=cache, path=path,
+                        progress=progress)  # fmt: skip
+        if report.mismatches:
+            raise refusal(path, report)
     rows = []
     for (f, lvl), g in df.groupby(["fold", "level"]):
         legal = g[g["outcome"] >= 0]
@@ -222,6 +251,7 @@ def score_log(
         rows.append({"fold": f, "level": lvl, **m, "solved_at": at})
     per_level = pd.DataFrame(rows)
     result = from_level_metrics(setup, str(path), per_level.drop(columns="solved_at"), notes)
+    result.verified, result.verification = not trust_outcomes, report
     if people is not None:
         _human_fit(result, per_level, setups, setup, people)
     return result
