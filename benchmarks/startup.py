@@ -76,9 +76,9 @@ def main() -> None:
     import virtualtools.envs  # noqa: F401
 
     t1 = time.perf_counter()
-    gym.make("VirtualTools/Gen-Basic-Attempts-v0").reset(seed=0)
+    gym.make("VirtualTools/Gen-Basic-Attempts-v1").reset(seed=0)
     t2 = time.perf_counter()
-    gym.make("VirtualTools/Gen-Basic-Attempts-v0").reset(seed=0)
+    gym.make("VirtualTools/Gen-Basic-Attempts-v1").reset(seed=0)
     t3 = time.perf_counter()
     print(f"{'(this process) imports':<44} {1000 * (t1 - t0):8.1f} ms")
     print(f"{'Gen-Basic make + reset(seed=0), first':<44} {1000 * (t2 - t1):8.1f} ms (draws or reads the instance)")

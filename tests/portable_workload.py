@@ -121,7 +121,7 @@ def env_rollout() -> str:
     import virtualtools.envs  # noqa: F401
 
     chunks = []
-    for env_id in ("VirtualTools/Nudge_A-Attempts-v0", "VirtualTools/Gen-Basic-Attempts-v0"):
+    for env_id in ("VirtualTools/Nudge_A-Attempts-v0", "VirtualTools/Gen-Basic-Attempts-v1"):
         env = gym.make(env_id)
         env.action_space.seed(0)
         obs, info = env.reset(seed=3)

@@ -26,9 +26,9 @@ def vtools(*args: str) -> subprocess.CompletedProcess:
 @pytest.mark.slow
 def test_the_demo_plays_ssup_and_draws_its_placements(tmp_path):
     out = tmp_path / "demo" / "ssup.png"
-    r = vtools("demo", "--level", "Shafts_A", "--runs", "2", "--out", str(out))
+    r = vtools("demo", "--level", "TwinShafts_A", "--runs", "2", "--out", str(out))
     assert r.returncode == 0, r.stderr
-    assert "SSUP on Shafts_A" in r.stdout and "accuracy" in r.stdout
+    assert "SSUP on TwinShafts_A" in r.stdout and "accuracy" in r.stdout
     assert Image.open(out).size == (1000, 530)
 
 

@@ -28,7 +28,7 @@ from virtualtools.envs.levels import SUITE_DIR  # noqa: E402
 from virtualtools.experiment.runner import COLUMNS, load_levels, run_sweep  # noqa: E402
 from virtualtools.world import load_level  # noqa: E402
 
-LEVELS = ("Shafts_A", "Tower_A")
+LEVELS = ("TwinShafts_A", "Tower_A")
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +88,7 @@ def test_training_writes_checkpoints_logs_and_a_plot(tiny, tmp_path):
     out, cfg, res = tiny
     assert out.exists() and out.with_name("tiny.step150.pt").exists()
     log = pd.read_csv(res["log"])
-    assert list(log["step"]) == [100, 200, 300] and {"reward_Shafts", "reward_Tower"} <= set(log.columns)
+    assert list(log["step"]) == [100, 200, 300] and {"reward_TwinShafts", "reward_Tower"} <= set(log.columns)
     val = pd.read_csv(res["val"])
     assert list(val["step"]) == [150, 300] and val["all"].between(0, 1).all()
     net, info = load_checkpoint(out)

@@ -30,6 +30,12 @@ def test_import_virtualtools_envs_does_not_import_matplotlib():
     assert "gymnasium" in mods and "matplotlib" not in mods
 
 
+def test_import_virtualtools_envs_does_not_import_the_benchmark():
+    # The Paper and Fold ids name the benchmark's module by a string entry point.
+    mods = loaded_after("import virtualtools.envs")
+    assert not any(m.startswith("virtualtools.benchmark") for m in mods)
+
+
 def test_the_quick_start_runs():
     blocks = re.findall(r"```python\n(.*?)```", DOC.read_text(), re.S)
     quick = blocks[0]

@@ -129,7 +129,7 @@ PICKLED = {
     "options": lambda: ToolsAttemptsEnv(
         "Bridge_A", trajectory_summary=True, render_mode="rgb_array", noise=vt.NoiseModel.paper()
     ),
-    "template": lambda: gym.make("VirtualTools/Gen-Delivery-Attempts-v0"),
+    "template": lambda: gym.make("VirtualTools/Gen-Delivery-Attempts-v1"),
 }
 
 
@@ -226,3 +226,65 @@ def test_steps_out_of_order_and_bad_actions_raise():
         env.step(act(3, 100.0, 100.0))
     with pytest.raises(PlacementError, match="position"):
         env.step({"tool": 0, "position": [np.nan, 1.0]})
+
+
+@pytest.mark.parametrize(
+    "position",
+    ["100,200", "ab", ["100", "200"], [100, "200"], [[1.0], [2.0, 3.0]], {"x": 1, "y": 2}, None, [True, False]],
+    ids=["string", "letters", "strings", "mixed", "ragged", "dict", "none", "bools"],
+)
+def test_a_position_that_is_not_two_numbers_is_a_placement_error(position):
+    from virtualtools.errors import PlacementError
+
+    env = ToolsAttemptsEnv("Bridge_A")
+    env.reset(seed=0)
+    with pytest.raises(PlacementError, match="position is two finite numbers"):
+        env.step({"tool": 0, "position": position})
+    with pytest.raises(PlacementError, match="position"):
+        env.step((0, position))
+    assert env.attempts == 0 and env.illegal_in_row == 0  # a refused action is not a step
+
+
+def test_a_closed_env_refuses_step_and_reset():
+    env = ToolsAttemptsEnv("Bridge_A")
+    env.reset(seed=0)
+    env.close()
+    with pytest.raises(EnvError, match="the environment is closed"):
+        env.step(ILLEGAL)
+    with pytest.raises(EnvError, match="the environment is closed"):
+        env.reset(seed=0)
+    env.close()  # again: harmless
+    made = gym.make("VirtualTools/Bridge_A-Place-v0")
+    made.reset(seed=0)
+    made.close()
+    with pytest.raises(EnvError, match="closed"):
+        made.step(made.action_space.sample())
+
+
+def test_unknown_reset_options_are_refused_with_the_known_ones():
+    level_env = ToolsAttemptsEnv("Bridge_A")
+    with pytest.raises(EnvError, match=r"unknown reset option\(s\) 'instance_seed' .*it takes none"):
+        level_env.reset(options={"instance_seed": 1})
+    with pytest.raises(EnvError, match="options are a dict"):
+        level_env.reset(options="instance_seed")
+    with pytest.raises(EnvError, match="options are a dict"):
+        level_env.reset(options=[("level", "x")])
+    level_env.reset(options={})
+    level_env.reset(options=None)
+    template_env = ToolsAttemptsEnv(template="Basic")
+    with pytest.raises(EnvError, match=r"'level', 'seed' for this env: it takes 'instance_seed'"):
+        template_env.reset(options={"seed": 1, "level": "Basic_1"})
+    with pytest.raises(EnvError, match="instance_seed"):
+        template_env.reset(options={"instance_seed": -1})
+
+
+def test_an_argument_the_env_does_not_take_is_an_env_error():
+    with pytest.raises(EnvError, match=r"unknown argument\(s\) max_attempt: .*max_attempts"):
+        ToolsAttemptsEnv("Bridge_A", max_attempt=3)
+    with pytest.raises(EnvError, match="rewards"):
+        gym.make("VirtualTools/Bridge_A-Place-v0", rewards="distance")
+
+
+def test_a_placement_env_takes_no_attempt_limit():
+    with pytest.raises(EnvError, match="one placement: it takes no max_attempts"):
+        gym.make("VirtualTools/Bridge_A-Place-v0", max_attempts=3)

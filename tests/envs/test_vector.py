@@ -119,3 +119,30 @@ def test_sync_make_vec_and_the_batched_env_reject_bad_arguments():
         ToolsPlacementVecEnv("Bridge_A", num_envs=0)
     with pytest.raises(vte.EnvError, match="template"):
         ToolsPlacementVecEnv(template="Basic", num_envs=2)
+
+
+def test_the_batched_env_refuses_unknown_options_bad_actions_and_use_after_close():
+    from virtualtools.errors import PlacementError
+
+    venv = ToolsPlacementVecEnv("Bridge_A", num_envs=2)
+    with pytest.raises(vte.EnvError, match=r"unknown reset option\(s\) 'level'"):
+        venv.reset(seed=0, options={"level": "Ledge"})
+    venv.reset(seed=0)
+    bad = batch(FAIL, FAIL)
+    bad["position"] = np.array([[np.nan, 1.0], [300.0, 300.0]], dtype=np.float32)
+    with pytest.raises(PlacementError, match="position"):
+        venv.step(bad)
+    venv.close()
+    with pytest.raises(vte.EnvError, match="the environment is closed"):
+        venv.step(batch(FAIL, FAIL))
+    with pytest.raises(vte.EnvError, match="the environment is closed"):
+        venv.reset(seed=0)
+
+
+def test_a_sync_vector_env_of_a_template_id_seeds_each_copy_with_its_own_instance():
+    envs = gym.make_vec("VirtualTools/Gen-Basic-Attempts-v1", num_envs=2, vectorization_mode="sync", num_levels=3)
+    _, infos = envs.reset(seed=4)
+    assert list(infos["instance_seed"]) == [1, 2]  # copy i: reset(seed=4 + i), instance (4 + i) % 3
+    with pytest.raises(vte.EnvError, match="unknown reset option"):
+        envs.reset(options={"level": "Basic_1"})
+    envs.close()

@@ -74,3 +74,81 @@ def test_actions_outside_the_spaces_raise():
         vte.MultiDiscreteAction(base).placement([0, 20, 0])
     with pytest.raises(PlacementError, match="grid"):
         vte.DiscreteAction(base, grid=0)
+
+
+BAD_BOX = {
+    "nan": [0.0, np.nan, 0.0],
+    "inf": [0.0, 0.0, np.inf],
+    "above": [1.0001, 0.0, 0.0],
+    "below": [0.0, -1.5, 0.0],
+    "float32 above": np.array([0.0, 0.0, np.nextafter(np.float32(1), np.float32(2))], dtype=np.float32),
+}
+BAD_BOX_SHAPE = {
+    "two": [0.0, 0.0],
+    "four": [0.0, 0.0, 0.0, 0.0],
+    "batched": [[0.0, 0.0, 0.0]],
+    "string": "0 0 0",
+    "strings": ["0", "0", "0"],
+    "ragged": [[0.0], [0.0, 0.0]],
+    "none": None,
+}
+
+
+@pytest.mark.parametrize("action", BAD_BOX.values(), ids=BAD_BOX.keys())
+def test_the_box_wrapper_refuses_out_of_range_or_nan_components_instead_of_clipping(action):
+    w = vte.NormalizedBoxAction(vte.ToolsAttemptsEnv("Bridge_A"))
+    with pytest.raises(PlacementError, match=r"outside Box\(-1, 1, \(3,\)\)"):
+        w.placement(action)
+    w.reset(seed=0)
+    with pytest.raises(PlacementError, match="Box"):
+        w.step(action)
+    assert w.unwrapped.attempts == 0 and w.unwrapped.illegal_in_row == 0
+
+
+@pytest.mark.parametrize("action", BAD_BOX_SHAPE.values(), ids=BAD_BOX_SHAPE.keys())
+def test_the_box_wrapper_refuses_a_wrong_shape_or_a_non_number(action):
+    w = vte.NormalizedBoxAction(vte.ToolsAttemptsEnv("Bridge_A"))
+    with pytest.raises(PlacementError, match=r"not in Box\(-1, 1, \(3,\)\)"):
+        w.placement(action)
+
+
+def test_the_box_wrapper_takes_its_bounds_exactly():
+    w = vte.NormalizedBoxAction(vte.ToolsAttemptsEnv("Bridge_A"))
+    assert w.placement(np.array([1, 1, 1], dtype=np.float32)) == (2, (600.0, 600.0))
+    assert w.placement([-1, -1, -1]) == (0, (0.0, 0.0))  # integers are numbers too
+
+
+BAD_MULTI = {
+    "short": [0, 1],
+    "long": [0, 1, 2, 3],
+    "batched": [[0, 1, 2]],
+    "floats": [0.0, 1.0, 2.0],
+    "fraction": [0.5, 1, 2],
+    "nan": [0, np.nan, 2],
+    "string": "012",
+    "bools": [True, False, True],
+    "none": None,
+}
+
+
+@pytest.mark.parametrize("action", BAD_MULTI.values(), ids=BAD_MULTI.keys())
+def test_the_multidiscrete_wrapper_refuses_a_wrong_length_or_non_integers(action):
+    w = vte.MultiDiscreteAction(vte.ToolsAttemptsEnv("Bridge_A"))
+    with pytest.raises(PlacementError, match=r"not in MultiDiscrete\(\[3, 20, 20\]\)"):
+        w.placement(action)
+    w.reset(seed=0)
+    with pytest.raises(PlacementError, match="MultiDiscrete"):
+        w.step(action)
+
+
+@pytest.mark.parametrize("action", [3.0, "5", -1, [5], np.nan, None, True], ids=str)
+def test_the_discrete_wrapper_refuses_non_integers_and_out_of_range(action):
+    w = vte.DiscreteAction(vte.ToolsAttemptsEnv("Bridge_A"))
+    with pytest.raises(PlacementError, match=r"outside Discrete\(1200\)"):
+        w.placement(action)
+
+
+def test_the_wrappers_take_numpy_integers_and_unsigned_ones():
+    base = vte.ToolsAttemptsEnv("Bridge_A")
+    assert vte.MultiDiscreteAction(base).placement(np.array([1, 2, 3], dtype=np.uint8)) == (1, (75.0, 105.0))
+    assert vte.DiscreteAction(base).placement(np.int32(1)) == (0, (15.0, 45.0))

@@ -8,7 +8,7 @@ from .cache import ActionCache, action_cache, cache_dir
 from .core import ToolsAttemptsEnv, ToolsEnv, ToolsPlacementEnv, make_level_env
 from .features import FEATURES, HISTORY_FEATURES, TRAJECTORY_FEATURES, TooManyObjects
 from .levels import UnknownLevel, suite_names, template_names
-from .registration import all_ids, env_id, generator_ids, level_ids, register_envs
+from .registration import all_ids, env_id, generator_ids, level_ids, paper_ids, register_envs
 from .vector import ToolsPlacementVecEnv
 from .view import EnvError, action_space
 from .wrappers import DiscreteAction, MultiDiscreteAction, NormalizedBoxAction
@@ -38,6 +38,7 @@ __all__ = [
     "generator_ids",
     "level_ids",
     "make_level_env",
+    "paper_ids",
     "register_envs",
     "suite_names",
     "template_names",

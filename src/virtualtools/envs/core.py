@@ -12,6 +12,8 @@ per-simulation seeds come from ``np_random``, so ``reset(seed=...)`` fixes every
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -37,9 +39,14 @@ class ToolsEnv(gym.Env):
     Args:
         level: a :class:`Level`, a bundled level's name (``"Bridge_A"``) or a level file.
         level_path: a level file (instead of ``level``).
-        template: a generator template's name (instead of a level): each reset draws an
-            instance seed from ``np_random``, so ``reset(seed=s)`` always gives the same
-            instance; ``reset(options={"instance_seed": k})`` plays instance k.
+        template: a generator template's name (instead of a level). ``reset(seed=k)`` plays
+            instance ``start_level + k`` (``start_level + k % num_levels`` with ``num_levels``),
+            so with the defaults the level the setups call ``<Template>_k``; a reset without a
+            seed draws the next instance seed from ``np_random``;
+            ``reset(options={"instance_seed": k})`` plays instance k whatever the seed.
+        num_levels: with a template, the number of instance seeds played (Procgen's
+            ``num_levels``): seeds ``start_level .. start_level + num_levels - 1``; 0: unlimited.
+        start_level: with a template, the first instance seed (Procgen's ``start_level``).
         max_attempts: legal placements per episode before truncation.
         max_illegal: illegal placements in a row that truncate the episode.
         history: attempts kept in the observation (0: no history keys).
@@ -54,6 +61,10 @@ class ToolsEnv(gym.Env):
         render_mode: None, ``"rgb_array"`` or ``"human"`` (a matplotlib window; under a
             non-interactive backend, e.g. headless, the figure is drawn but not shown).
         render_size: pixels of a rendered frame.
+
+    ``reset(options=...)`` takes a dict of the keys in :meth:`option_keys` (``instance_seed``
+    for a template env, none for a level env) and refuses any other. A closed env (``close()``)
+    refuses ``reset`` and ``step``: make a new one.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 2}
@@ -64,6 +75,8 @@ class ToolsEnv(gym.Env):
         *,
         level_path: Any = None,
         template: str | None = None,
+        num_levels: int = 0,
+        start_level: int = 0,
         max_attempts: int = 10,
         max_illegal: int = 10,
         history: int = 10,
@@ -77,7 +90,12 @@ class ToolsEnv(gym.Env):
         max_time: float = 20.0,
         render_mode: str | None = None,
         render_size: int = 300,
+        **unknown: Any,
     ):
+        if unknown:
+            known = [k for k in inspect.signature(ToolsEnv.__init__).parameters if k not in ("self", "unknown")]
+            bad = ", ".join(sorted(unknown))
+            raise EnvError(f"unknown argument(s) {bad}: the environments take {', '.join(known)}")
         for name, v, lo in (
             ("max_attempts", max_attempts, 1),
             ("max_illegal", max_illegal, 1),
@@ -86,6 +104,8 @@ class ToolsEnv(gym.Env):
             ("tool_image_size", tool_image_size, 4),
             ("max_objects", max_objects, 1),
             ("render_size", render_size, 8),
+            ("num_levels", num_levels, 0),
+            ("start_level", start_level, 0),
         ):
             if isinstance(v, bool) or not isinstance(v, int) or v < lo:
                 raise EnvError(f"{name} must be an integer >= {lo}, got {v!r}")
@@ -98,6 +118,11 @@ class ToolsEnv(gym.Env):
             raise EnvError(f"noise must be a NoiseModel or None, got {noise!r}")
         if template is not None and (level is not None or level_path is not None):
             raise EnvError("give a level or a template, not both")
+        if template is None and (num_levels or start_level):
+            raise EnvError(
+                f"num_levels={num_levels} and start_level={start_level} choose a template's instances; "
+                "this env plays one level (give template=...)"
+            )
         self.max_attempts, self.max_illegal, self.history = max_attempts, max_illegal, history
         self.reward_type, self.noise, self.max_time = reward, noise, float(max_time)
         self.info_paths, self.trajectory_summary = bool(info_paths), bool(trajectory_summary)
@@ -105,9 +130,11 @@ class ToolsEnv(gym.Env):
         self._sizes = {"image_size": int(image_size), "tool_image_size": int(tool_image_size)}
         self._sizes["max_objects"] = int(max_objects)
         self.template = levels.check_template(template) if template is not None else None
+        self.num_levels, self.start_level = num_levels, start_level
         self.view: LevelView | None = None
         self.instance_seed: int | None = None
-        if self.template is None:
+        self._closed = False
+        if self.template is None and not self.chooses_level:
             self.view = LevelView(levels.resolve(level, level_path), **self._sizes)
         self.observation_space = F.observation_space(**self._sizes, history=history, trajectory=self.trajectory_summary)
         # Templates build 600 x 600 worlds; a level file may declare other dims.
@@ -115,6 +142,8 @@ class ToolsEnv(gym.Env):
         self._fig: Any = None
         self._clear()
         self._ended = True
+
+    chooses_level = False  # a subclass that picks the level at each reset (the Fold env) sets it
 
     # ----- the episode -----------------------------------------------------------------------
     @property
@@ -130,10 +159,34 @@ class ToolsEnv(gym.Env):
         self._trajectory = np.zeros((self._sizes["max_objects"] + 1, len(F.TRAJECTORY_FEATURES)), dtype=np.float32)
         self._last: tuple[str, tuple[float, float], Outcome] | None = None
 
+    def option_keys(self) -> tuple[str, ...]:
+        """The keys ``reset(options=...)`` takes: ``instance_seed`` for a template env."""
+        return ("instance_seed",) if self.template is not None else ()
+
+    def checked_options(self, options: Any) -> dict[str, Any]:
+        """``options`` of a reset as a dict (None: empty); EnvError if it is not a dict or has a
+        key this env does not take."""
+        if options is None:
+            return {}
+        if not isinstance(options, Mapping):
+            raise EnvError(f"reset options are a dict, got {options!r}")
+        known = self.option_keys()
+        unknown = sorted(str(k) for k in options if k not in known)
+        if unknown:
+            takes = f"it takes {', '.join(repr(k) for k in known)}" if known else "it takes none"
+            raise EnvError(f"unknown reset option(s) {', '.join(repr(k) for k in unknown)} for this env: {takes}")
+        return dict(options)
+
+    def check_open(self) -> None:
+        """EnvError if the env was closed."""
+        if self._closed:
+            raise EnvError("the environment is closed: make a new one (gymnasium.make) instead of reusing it")
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        self.check_open()
+        opts = self.checked_options(options)
         super().reset(seed=seed)
-        if self.template is not None:
-            self._draw_instance((options or {}).get("instance_seed"))
+        self.choose_level(seed, opts)
         self._clear()
         if self.trajectory_summary:
             self._trajectory = self._trajectory_now(None)
@@ -145,19 +198,26 @@ class ToolsEnv(gym.Env):
             self.render()
         return self._observation(), info
 
-    def _draw_instance(self, chosen: Any = None) -> None:
+    def choose_level(self, seed: int | None, options: dict[str, Any]) -> None:
+        """Set the level of the episode a reset begins (after ``np_random`` was seeded): a
+        template env's instance; a level env keeps its level."""
+        if self.template is not None:
+            self._draw_instance(seed, options.get("instance_seed"))
+
+    def _draw_instance(self, seed: int | None, chosen: Any = None) -> None:
         from ..levels.generators import GenerationFailed
 
         if chosen is not None:
             if isinstance(chosen, bool) or not isinstance(chosen, int | np.integer) or chosen < 0:
                 raise EnvError(f"options['instance_seed'] is a non-negative integer, got {chosen!r}")
-            self.view, self.instance_seed = (
-                LevelView(levels.generated(self.template, int(chosen)), **self._sizes),
-                int(chosen),
-            )
+            self._use_instance(int(chosen), "options['instance_seed']")
+            return
+        if seed is not None:  # instance k, the setups' <Template>_k (shifted and wrapped as asked)
+            k = int(seed) % self.num_levels if self.num_levels else int(seed)
+            self._use_instance(self.start_level + k, f"reset(seed={seed})")
             return
         for _ in range(levels.MAX_GENERATION_TRIES):
-            s = int(self.np_random.integers(2**31))
+            s = self.start_level + int(self.np_random.integers(self.num_levels or 2**31))
             try:
                 level = levels.generated(self.template, s)
             except GenerationFailed:
@@ -165,6 +225,18 @@ class ToolsEnv(gym.Env):
             self.view, self.instance_seed = LevelView(level, **self._sizes), s
             return
         raise EnvError(f"template {self.template!r}: {levels.MAX_GENERATION_TRIES} instance seeds in a row failed")
+
+    def _use_instance(self, s: int, asked: str) -> None:
+        from ..levels.generators import GenerationFailed
+
+        try:
+            level = levels.generated(self.template, s)
+        except GenerationFailed as e:
+            raise EnvError(
+                f"template {self.template!r} has no instance for seed {s} ({asked}): {e}; "
+                "reset with another seed (or without one, which skips seeds that fail)"
+            ) from None
+        self.view, self.instance_seed = LevelView(level, **self._sizes), s
 
     def step(self, action: Any):
         tool_i, pos, seed = self.prepare(action)
@@ -186,6 +258,7 @@ class ToolsEnv(gym.Env):
 
     def prepare(self, action: Any) -> tuple[int, tuple[float, float], int | None]:
         """The first half of a step: the action checked, and the noise seed drawn."""
+        self.check_open()
         if self.view is None or self._ended:
             raise EnvError("the episode has ended or not begun: call reset() first")
         tool_i, pos = parse_action(action)
@@ -311,6 +384,9 @@ class ToolsEnv(gym.Env):
             self._fig.canvas.draw()
 
     def close(self) -> None:
+        """Close the env (its matplotlib window, if any); a closed env refuses ``reset`` and
+        ``step``. Closing again does nothing."""
+        self._closed = True
         if self._fig is not None:
             import matplotlib.pyplot as plt
 
@@ -332,6 +408,10 @@ class ToolsPlacementEnv(ToolsEnv):
     ends_on_placement = True
 
     def __init__(self, level: Any = None, *, history: int = 0, **kwargs: Any):
+        if "max_attempts" in kwargs:
+            raise EnvError(
+                f"a placement env's episode is one placement: it takes no max_attempts (got {kwargs['max_attempts']!r})"
+            )
         super().__init__(level, history=history, max_attempts=1, **kwargs)
 
 

@@ -87,7 +87,17 @@ def parse_action(action: Any) -> tuple[int, tuple[float, float]]:
     t = np.asarray(tool)
     if t.shape != () or not np.issubdtype(t.dtype, np.integer) or not 0 <= int(t) < F.N_TOOLS:
         raise PlacementError(f"an action's tool is an index in [0, {F.N_TOOLS}), got {tool!r}")
-    p = np.asarray(pos, dtype=float)
-    if p.shape != (2,) or not np.all(np.isfinite(p)):
+    p = numbers(pos)
+    if p is None or p.shape != (2,) or not np.all(np.isfinite(p)):
         raise PlacementError(f"an action's position is two finite numbers (x, y), got {pos!r}")
     return int(t), (float(p[0]), float(p[1]))
+
+
+def numbers(value: Any, kinds: str = "iuf") -> np.ndarray | None:
+    """``value`` as an array of numbers (integer or float dtypes, as ``kinds`` says), or None if
+    it is not one: a string, a list holding a string, a ragged list, an object."""
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):
+        return None
+    return a if a.dtype.kind in kinds else None

@@ -68,10 +68,10 @@ def prevention(p: Params, tools) -> object:
 
 
 def unsupport(p: Params, tools) -> object:
-    """Unsupport: the red ball sits on a blue board whose right end rests on a ledge and whose
-    left end rests on a blue post; the post stands with its right part over the edge of its
-    pedestal, so extra weight on the board's left end tips the post away, the board's end drops
-    and the ball rolls off it into the cup."""
+    """Unsupport (the suite's SlidingPost): the red ball sits on a blue board whose right end
+    rests on a ledge and whose left end rests on a blue post; the post stands with its right
+    part over the edge of its pedestal, so extra weight on the board's left end tips the post
+    away, the board's end drops and the ball rolls off it into the cup."""
     s = Scene()
     lw, lh, r, w = p["ledge_w"], p["ledge_h"], p["ball_r"], p["prop_w"]
     s.box("Ledge", 599 - lw, 1, 599, lh)
@@ -145,7 +145,7 @@ CONCEPT_DESIGNS: list[Design] = [
         "prevention: hold back the big blue ball before it plugs the pit the red ball must reach",
     ),
     Design(
-        "Unsupport",
+        "SlidingPost",
         UNSUPPORT,
         UNSUP,
         (("block", 0, 1.0), ("spike", 0, 1.0), ("slab", 0, 1.0)),
@@ -171,8 +171,8 @@ SUBCONCEPTS = {
         "Ledge_B",
         "TouchPad",
         "CupCart",
-        "Shafts_A",
-        "Shafts_B",
+        "TwinShafts_A",
+        "TwinShafts_B",
         "WideShafts",
         "Tower_A",
         "HighShafts",
@@ -183,7 +183,7 @@ SUBCONCEPTS = {
     "indirect launching: chaining": ("Dominoes_A", "Dominoes_B", "ShortChain", "LongChain", "DominoShelf"),
     "indirect launching: catapult": ("Flinger",),
     "destroying structure: unbox": ("Unbox_A", "BigBox"),
-    "destroying structure: unsupport": ("Unsupport",),
+    "destroying structure: unsupport": ("SlidingPost",),
     "maintaining structure: bridge": ("Bridge_A", "Bridge_B", "SlimBridge"),
     "maintaining structure: gap": ("LowBridge", "LowBridge_B"),
     "maintaining structure: support": ("PropTable",),
