@@ -13,7 +13,7 @@ EXTRAS  := dev,ray,web
 ML_STAMP := $(if $(filter 1,$(ML)),$(VENV)/.installed-ml)
 JS_SRC  := $(wildcard src/virtualtools/world/js/*.js src/virtualtools/world/js/*.mjs)
 
-.PHONY: setup demo test test-quick bench lint clean
+.PHONY: setup demo test test-quick bench leaderboard lint clean
 
 JSPSYCH := src/virtualtools/web/static/jspsych/vendor
 
@@ -77,6 +77,13 @@ test-quick:
 
 bench: setup
 	cd benchmarks && ../$(VPY) engine.py && ../$(VPY) simulation.py && ../$(VPY) stop_rule.py
+
+# Every leaderboard row made again by its command (docs/leaderboard.md; about an hour on two
+# cores, the ml extra for the sb3 and dqn rows), then the page's tables from the score files.
+leaderboard:
+	$(MAKE) setup ML=1
+	$(VPY) benchmarks/leaderboard.py regenerate
+	$(VPY) benchmarks/leaderboard.py render --write
 
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks

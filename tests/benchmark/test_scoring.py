@@ -189,3 +189,26 @@ def test_paired_tests_need_the_same_setup_and_folds(tmp_path):
     other = write(log(lambda f, lv, r: 2, setup="cross_template"), tmp_path, "c.csv")
     out = CliRunner().invoke(app, ["compare", str(tmp_path / "a.csv"), str(other), "--trust-outcomes"])
     assert out.exit_code == 1 and "is a log of 'within_template' but" in out.output
+
+
+def test_compare_says_why_a_metric_has_fewer_levels(tmp_path):
+    s = load_setups()
+    df = log(lambda f, lv, r: 3)
+    first = s.fold(SETUP, 0).test[0]
+    df.loc[df["level"] == first, "outcome"] = "illegal"  # no counted attempt on it, in any fold
+    a = score_log(write(df, tmp_path, "a.csv"), s, SETUP, trust_outcomes=True)
+    b = score_log(write(log(lambda f, lv, r: 2), tmp_path, "b.csv"), s, SETUP, trust_outcomes=True)
+    tests = {(t.metric, t.unit): t for t in paired(a, b)}
+    assert tests[("auccess10", "levels")].n == len(s.test_levels(SETUP))
+    sims = tests[("sims_per_attempt", "levels")]
+    assert sims.n == len(s.test_levels(SETUP)) - 1 and sims.left_out == ((first, "A"),)
+    from virtualtools.benchmark.paired import table
+
+    text = table(list(tests.values()))
+    assert f"simulations per attempt over levels: 1 left out ({first}): A has no counted attempt" in text
+
+
+def test_one_fold_prints_no_nan_spread(tmp_path):
+    path = write(log(lambda f, lv, r: 1, folds={0}), tmp_path)
+    res = score_log(path, load_setups(), SETUP, partial=True, trust_outcomes=True)
+    assert "± nan" not in res.table() and "±" not in res.table()

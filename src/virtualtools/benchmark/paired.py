@@ -25,6 +25,8 @@ class PairedTest:
     diff: float
     t_p: float
     wilcoxon_p: float
+    # Folds or levels left out because A or B has no value there (NaN), with which lacks it.
+    left_out: tuple[tuple[str, str], ...] = ()
 
 
 def paired(a: Result, b: Result, metrics: tuple[str, ...] = METRICS) -> list[PairedTest]:
@@ -47,11 +49,31 @@ def paired(a: Result, b: Result, metrics: tuple[str, ...] = METRICS) -> list[Pai
             ("levels", la.loc[levels, m].to_numpy(float), lb.loc[levels, m].to_numpy(float)),
         ):
             ok = np.isfinite(xa) & np.isfinite(xb)
+            names = [str(f) for f in folds] if unit == "folds" else levels
+            left = tuple(
+                (n, "A and B" if not (np.isfinite(va) or np.isfinite(vb)) else "A" if not np.isfinite(va) else "B")
+                for n, va, vb, keep in zip(names, xa, xb, ok, strict=True)
+                if not keep
+            )
             xa, xb = xa[ok], xb[ok]
             t_p, w_p = _tests(xa, xb)
             mean = lambda x: float(x.mean()) if len(x) else math.nan  # noqa: E731
-            out.append(PairedTest(m, unit, len(xa), mean(xa), mean(xb), mean(xb - xa), t_p, w_p))
+            out.append(PairedTest(m, unit, len(xa), mean(xa), mean(xb), mean(xb - xa), t_p, w_p, left))
     return out
+
+
+WHY = {
+    "sims_per_attempt": "no counted attempt there (only illegal placements), so simulations per attempt is undefined",
+}
+
+
+def _why(t: PairedTest) -> str:
+    who = sorted({w for _, w in t.left_out})
+    more = len(t.left_out) - 5
+    names = ", ".join(n for n, _ in t.left_out[:5]) + (f" and {more} more" if more > 0 else "")
+    reason = WHY.get(t.metric, "no value there")
+    return (f"{LABELS.get(t.metric, t.metric)} over {t.unit}: {len(t.left_out)} left out ({names}): "
+            f"{' / '.join(who)} has {reason}")  # fmt: skip
 
 
 def table(tests: list[PairedTest], name_a: str = "A", name_b: str = "B") -> str:
@@ -66,4 +88,7 @@ def table(tests: list[PairedTest], name_a: str = "A", name_b: str = "B") -> str:
             f"{LABELS.get(t.metric, t.metric):<26} {t.unit:<7} {t.n:>3} {t.mean_a:>12.4f} {t.mean_b:>12.4f} "
             f"{t.diff:>+9.4f} {t.t_p:>8.3g} {t.wilcoxon_p:>10.3g}"
         )
+    notes = [_why(t) for t in tests if t.left_out]
+    if notes:
+        rows += ["", "n is smaller where a metric has no value in one log:", *(f"  {n}" for n in notes)]
     return "\n".join(rows)
