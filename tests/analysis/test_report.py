@@ -121,3 +121,18 @@ def test_on_the_papers_levels_the_papers_values_stand_beside_ours(tmp_path, tool
     assert "| Basic | 0.063 / 0.063 |" in md and "| Launch_A | 0.121 / 0.121 |" in md
     assert "| Falling_A | 0.261 / 0.261 |" in md
     assert "Each model against ssup_full (paired over levels)" in md
+
+
+def test_a_run_pair_with_nothing_to_test_says_so():
+    """Two models whose every run took the same attempts: no Mann-Whitney p (not 'nan')."""
+    import numpy as np
+
+    from virtualtools.analysis.loading import Dataset
+    from virtualtools.analysis.outcomes import SampleOutcomes
+    from virtualtools.analysis.paired import run_pairs
+    from virtualtools.analysis.report import run_rows
+
+    same = {"L": SampleOutcomes.from_runs(np.array([1.0, 1.0, 1.0]))}
+    pairs = run_pairs([Dataset("a", "a", same), Dataset("b", "b", dict(same))], ["L"])
+    _, rows = run_rows(pairs)
+    assert rows[0][-1] == "– (every run the same)" and rows[0][5] == "1"

@@ -299,7 +299,7 @@ def run_rows(runs: Sequence[RunPair]) -> tuple[list[str], list[list[str]]] | Non
             f"{r.fisher_p:.3g}",
             f"{r.attempts_a:.2f}",
             f"{r.attempts_b:.2f}",
-            f"{r.mann_whitney_p:.3g}",
+            f"{r.mann_whitney_p:.3g}" if math.isfinite(r.mann_whitney_p) else "– (every run the same)",
         ]  # fmt: skip
         for r in runs
     ]

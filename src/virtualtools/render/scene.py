@@ -194,7 +194,7 @@ def draw_tool_panel(ax: Axes, level: Level) -> Axes:
         cx, cy = left + TOOL_BOX / 2, bottom + TOOL_BOX / 2
         for p in polys:
             _polygon(ax, [(cx + k * x, cy + k * y) for x, y in p], TOOL_COLOR, zorder=2)
-        label = name if k == 1.0 else f"{name} (drawn at {k:.0%})"
+        label = name if k == 1.0 else f"{name} ({k:.0%} size)"  # short: the panel is narrow
         ax.text(cx, bottom - 6, label, ha="center", va="top", fontsize=7, zorder=3)
     ax.set_xlim(0, PANEL)
     ax.set_ylim(0, height)
