@@ -226,9 +226,10 @@ def draw_explanation(expl: Explanation, out: str | Path, *, columns: int = 4) ->
         ScalarMappable(Normalize(0, 1), colormaps[REWARD_CMAP]), ax=axes.tolist(), shrink=0.5, label="imagined reward"
     )
     outcome = "solved" if expl.solved else "unsolved"
+    n = min(len(expl.steps), MAX_ATTEMPTS)
     fig.suptitle(
         f"{expl.agent} on {expl.trial}, run {expl.run} of seed {expl.seed}: {outcome} in "
-        f"{min(len(expl.steps), MAX_ATTEMPTS)} placements",
+        f"{n} placement{'' if n == 1 else 's'}",
         fontsize=10,
     )
     out = Path(out)
