@@ -9,7 +9,7 @@ STOCK   := src/virtualtools/world/js/dist/vtcore-stock.js
 # not). `make setup` and `make demo` leave it out; `make test` (and `make setup ML=1`) add it,
 # with the video extra (moviepy and an ffmpeg binary, about 0.2 GB, for RecordVideo's test).
 ML      ?= 0
-EXTRAS  := dev,ray,web
+EXTRAS  := dev,ray,web,fit
 ML_STAMP := $(if $(filter 1,$(ML)),$(VENV)/.installed-ml)
 JS_SRC  := $(wildcard src/virtualtools/world/js/*.js src/virtualtools/world/js/*.mjs)
 

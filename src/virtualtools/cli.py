@@ -48,6 +48,7 @@ def _global(
 COMMAND_MODULES = [
     "virtualtools.world.command",
     "virtualtools.experiment.command",
+    "virtualtools.experiment.fit_command",
     "virtualtools.analysis.command",
     "virtualtools.levels.command",
     "virtualtools.agents.command",

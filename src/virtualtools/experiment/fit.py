@@ -1,0 +1,475 @@
+"""Fitting an agent's parameters to people (``vtools fit``): one joint, multi-fidelity,
+resumable search with common random numbers.
+
+**Objective.** A candidate configuration plays ``r`` runs per level (``runner.run_sweep``, seed
+``seed``), and is scored against people with :func:`analysis.compare`: total ABCS (S5), lower is
+better; the attempt and accuracy RMSEs are recorded beside it. Every candidate plays the same
+run seeds (run ``i`` of level ``L`` is seeded by ``(seed, L, i)``): common random numbers, so two
+candidates differ by their parameters, not by their luck.
+
+**Search.** Optuna's TPE sampler (multivariate), over the parameters named, within
+:data:`BOUNDS` (integers stay integers; the widths and the learning rate on a log scale). Optuna
+was chosen over PyBADS because its studies live in a database that a killed search reopens, it
+samples integers natively (three of SSUP's ten parameters are), and its sampler takes the
+pruned, low-fidelity trials into account; PyBADS, the cognitive-modelling standard, handles noise
+well but keeps its state in memory and treats every parameter as continuous. Each trial's
+sampler is seeded from (seed, trial number), so the suggestions depend only on the search's
+history: a search stopped and resumed suggests what an uninterrupted one would.
+
+**Fidelities.** A candidate first plays ``fidelities[0]`` runs per level; it goes on to the next
+fidelity (its run file extended: the first runs are reused, never played again) only if its
+score is among the best ``1/eta`` of the scores at that fidelity so far (successive halving,
+asynchronous: the first candidate always goes on). The chosen configuration is the best of those
+that reached the highest fidelity.
+
+**State.** Everything is in ``out/``: ``plan.json`` (what the search is; a resume must match it),
+``study.db`` (the Optuna study), ``trials/tNNNN.csv`` (each candidate's runs), and, at the end,
+``search.csv`` (one row per candidate), ``fitted.json`` (the chosen configuration, in the format
+of ``agents/ssup_fitted.json``), ``noise.json`` (the objective's bootstrap sd at each fidelity,
+for the chosen configuration) and the plots. A search killed at any point and started again
+with ``resume`` finishes the candidate it was playing (its runs resumed) and goes on; no run is
+played twice, and the result is the uninterrupted search's.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..errors import VirtualToolsError
+from ..world import Level
+from .runner import MAX_ATTEMPTS, make_agent, resolved, run_sweep
+
+FIDELITIES = (8, 32, 125)
+ETA = 3
+STARTUP = 8  # trials drawn at random before TPE models the history
+
+
+@dataclass(frozen=True)
+class Bound:
+    """A parameter's search range: ``low`` to ``high``, integer or real, on a log scale or not."""
+
+    low: float
+    high: float
+    integer: bool = False
+    log: bool = False
+
+
+# SSUP's ten parameters (SSUPConfig): ranges wide enough for people, narrow enough to search.
+BOUNDS: dict[str, Bound] = {
+    "n_init": Bound(1, 10, integer=True),
+    "n_sims": Bound(1, 8, integer=True),
+    "n_iters": Bound(1, 10, integer=True),
+    "threshold": Bound(0.3, 1.0),
+    "epsilon": Bound(0.0, 1.0),
+    "learning_rate": Bound(0.05, 2.0, log=True),
+    "sigma_x": Bound(2.0, 100.0, log=True),
+    "sigma_y": Bound(20.0, 600.0, log=True),
+    "noise_direction": Bound(0.0, 0.6),
+    "noise_elasticity": Bound(0.0, 0.6),
+}
+AGENTS = ("ssup", "prior_sim", "prior_update", "sim_update")
+
+
+class FitError(VirtualToolsError, ValueError):
+    """A fit that cannot start or resume: an unknown parameter, a bad fidelity, a changed plan."""
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One candidate's record: its parameters, the fidelities it reached and its scores there."""
+
+    number: int
+    params: dict[str, Any]
+    state: str  # "complete" (reached the highest fidelity) or "pruned"
+    scores: dict[int, float]  # runs per level -> total ABCS
+    rmse: dict[int, tuple[float, float]]  # runs per level -> (attempt RMSE, accuracy RMSE)
+
+    @property
+    def runs(self) -> int:
+        return max(self.scores)
+
+    @property
+    def value(self) -> float:
+        return self.scores[self.runs]
+
+
+@dataclass
+class FitResult:
+    """What a search found: every candidate, the chosen one, and where the files are."""
+
+    out: Path
+    candidates: list[Candidate]
+    best: Candidate
+    config: dict[str, Any]
+
+
+def parse_params(names: str | Sequence[str] | None) -> list[str]:
+    """The parameters to fit (all of :data:`BOUNDS` by default), checked."""
+    if names is None:
+        return list(BOUNDS)
+    items = [n.strip() for n in (names.split(",") if isinstance(names, str) else names) if n.strip()]
+    unknown = sorted(set(items) - set(BOUNDS))
+    if unknown or not items:
+        raise FitError(f"unknown parameter(s) {unknown} to fit; the parameters are {', '.join(BOUNDS)}")
+    return list(dict.fromkeys(items))
+
+
+def check_fidelities(fidelities: Sequence[int]) -> tuple[int, ...]:
+    """Runs per level at each fidelity: positive and increasing."""
+    fid = tuple(int(f) for f in fidelities)
+    if not fid or any(f < 1 for f in fid) or any(b <= a for a, b in zip(fid, fid[1:], strict=False)):
+        raise FitError(f"fidelities are increasing runs per level (e.g. 8,32,125), got {list(fidelities)}")
+    return fid
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+class Search:
+    """A search's files and its objective (see the module docstring)."""
+
+    def __init__(
+        self,
+        agent: str,
+        levels: Sequence[tuple[str, Level]],
+        humans: str | Path,
+        out: str | Path,
+        *,
+        params: Sequence[str],
+        fidelities: Sequence[int] = FIDELITIES,
+        eta: int = ETA,
+        seed: int = 0,
+        base: dict[str, Any] | None = None,
+        attempts: int = MAX_ATTEMPTS,
+        executor: Any = None,
+    ):
+        from ..analysis.loading import read_people
+
+        if agent not in AGENTS:
+            raise FitError(f"vtools fit fits {', '.join(AGENTS)}, not {agent!r}")
+        if isinstance(eta, bool) or not isinstance(eta, int) or eta < 2:
+            raise FitError(f"eta (the successive-halving factor) is an integer >= 2, got {eta!r}")
+        self.agent, self.levels, self.out = agent, list(levels), Path(out)
+        self.params, self.fidelities, self.eta, self.seed = list(params), check_fidelities(fidelities), eta, int(seed)
+        self.base, self.attempts, self.executor = dict(base or {}), attempts, executor
+        clash = sorted(set(self.base) & set(self.params))
+        if clash:
+            raise FitError(f"parameter(s) {clash} are both fitted and fixed by the base configuration")
+        make_agent(agent, self.base)  # a bad base configuration fails now, with its message
+        self.humans_path = Path(humans)
+        self.people = read_people(self.humans_path)
+        self.plan = {
+            "agent": agent,
+            "params": {p: asdict(BOUNDS[p]) for p in self.params},
+            "fidelities": list(self.fidelities),
+            "eta": eta,
+            "seed": self.seed,
+            "base": self.base,
+            "attempts": attempts,
+            "levels": {t: lv.content_hash() for t, lv in self.levels},
+            "people_sha256": _sha(self.humans_path),
+        }
+
+    # ----- the objective ---------------------------------------------------------------------
+    def config(self, params: dict[str, Any]) -> dict[str, Any]:
+        """The agent's configuration for a candidate's parameters."""
+        return {**self.base, **params}
+
+    def play(self, path: Path, params: dict[str, Any], runs: int) -> None:
+        """Extend the candidate's run file to ``runs`` runs per level (nothing played twice)."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        run_sweep(self.agent, self.levels, runs, path, config=self.config(params), seed=self.seed,
+                  attempts=self.attempts, executor=self.executor, resume=True)  # fmt: skip
+
+    def score(self, path: Path, runs: int, replicates: int = 0) -> Any:
+        """The candidate's Table 1 row against people on its first ``runs`` runs per level."""
+        from ..analysis.loading import read_runs
+        from ..analysis.metrics import compare
+
+        df = pd.read_csv(path)
+        part = path.with_name(f"{path.stem}.first{runs}.csv")
+        df[df["Idx"] < runs].to_csv(part, index=False)
+        try:
+            data = read_runs(part, name=path.stem)
+        finally:
+            part.unlink(missing_ok=True)
+        levels = [t for t, _ in self.levels]
+        return compare(self.people, [data], replicates=replicates, levels=levels).models[0]
+
+    def trial_file(self, number: int) -> Path:
+        return self.out / "trials" / f"t{number:04d}.csv"
+
+
+def _optuna() -> Any:
+    try:
+        import optuna
+    except ImportError as e:
+        raise FitError(f"vtools fit needs the fit extra (optuna): {e}") from None
+    optuna.logging.set_verbosity(logging.WARNING)
+    return optuna
+
+
+def _distributions(search: Search) -> dict[str, Any]:
+    optuna = _optuna()
+    out = {}
+    for name in search.params:
+        b = BOUNDS[name]
+        if b.integer:
+            out[name] = optuna.distributions.IntDistribution(int(b.low), int(b.high), log=b.log)
+        else:
+            out[name] = optuna.distributions.FloatDistribution(b.low, b.high, log=b.log)
+    return out
+
+
+def _open(search: Search, resume: bool) -> Any:
+    optuna = _optuna()
+    plan_file = search.out / "plan.json"
+    if plan_file.exists():
+        if not resume:
+            raise FitError(
+                f"{search.out} holds a search already; pass --resume to continue it, or choose another folder"
+            )
+        old = json.loads(plan_file.read_text())
+        if old != search.plan:
+            diff = sorted(k for k in search.plan if old.get(k) != search.plan[k])
+            raise FitError(f"{search.out}: cannot resume a different search (differs in {diff}; see plan.json)")
+    else:
+        search.out.mkdir(parents=True, exist_ok=True)
+        plan_file.write_text(json.dumps(search.plan, indent=1) + "\n")
+    storage = f"sqlite:///{(search.out / 'study.db').resolve()}"
+    return optuna.create_study(storage=storage, study_name="fit", direction="minimize", load_if_exists=True)
+
+
+def _promoted(study: Any, runs: int, number: int, value: float, eta: int) -> bool:
+    """Successive halving: ``value`` (candidate ``number``'s at ``runs``) is among the best
+    ``max(1, n // eta)`` of the n candidates scored at that fidelity so far (ties: lower number)."""
+    seen = sorted(
+        (t.intermediate_values[runs], t.number)
+        for t in study.get_trials(deepcopy=False)
+        if runs in t.intermediate_values and t.number != number
+    )
+    seen = sorted([*seen, (value, number)])
+    return seen.index((value, number)) < max(1, len(seen) // eta)
+
+
+def _evaluate(search: Search, study: Any, trial: Any, params: dict[str, Any]) -> None:
+    optuna = _optuna()
+    path = search.trial_file(trial.number)
+    for k, runs in enumerate(search.fidelities):
+        search.play(path, params, runs)
+        row = search.score(path, runs)
+        if runs not in trial.storage.get_trial(trial._trial_id).intermediate_values:
+            trial.report(row.total_abcs, runs)
+            trial.set_user_attr(f"rmse_{runs}", [row.attempt_rmse, row.accuracy_rmse])
+        last = k == len(search.fidelities) - 1
+        if not last and not _promoted(study, runs, trial.number, row.total_abcs, search.eta):
+            study.tell(trial.number, state=optuna.trial.TrialState.PRUNED)
+            return
+    study.tell(trial.number, row.total_abcs)
+
+
+def candidates(study: Any, fidelities: Sequence[int]) -> list[Candidate]:
+    """The finished candidates of a study, in order."""
+    optuna = _optuna()
+    done = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    out = []
+    for t in study.get_trials(deepcopy=False, states=done):
+        scores = {int(r): float(v) for r, v in sorted(t.intermediate_values.items())}
+        rmse = {int(r): tuple(t.user_attrs.get(f"rmse_{r}", (math.nan, math.nan))) for r in scores}
+        state = "complete" if t.state == optuna.trial.TrialState.COMPLETE else "pruned"
+        out.append(Candidate(t.number, dict(t.params), state, scores, rmse))
+    return out
+
+
+def run_search(
+    search: Search,
+    budget: int,
+    *,
+    resume: bool = False,
+    progress: Callable[[int, int, Candidate | None], None] | None = None,
+) -> FitResult:
+    """Run (or resume) the search until ``budget`` candidates are finished; the result."""
+    optuna = _optuna()
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise FitError(f"the budget is a number of candidates >= 1, got {budget!r}")
+    study = _open(search, resume)
+    dists = _distributions(search)
+    # A candidate the last session was playing when it stopped: finish it (its runs resume);
+    # one stopped before its parameters were stored never played: it is dropped.
+    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        if set(t.params) != set(search.params):
+            study.tell(t.number, state=optuna.trial.TrialState.FAIL)
+            continue
+        _evaluate(search, study, optuna.trial.Trial(study, t._trial_id), dict(t.params))
+    finished = lambda: candidates(study, search.fidelities)  # noqa: E731
+    while len(done := finished()) < budget:
+        if progress:
+            progress(len(done), budget, _best(done))
+        # Seeded by how many candidates are finished, so the suggestion depends on the history only.
+        study.sampler = optuna.samplers.TPESampler(
+            seed=int(np.random.SeedSequence([search.seed, len(done)]).generate_state(1)[0]),
+            n_startup_trials=STARTUP,
+            multivariate=True,
+        )
+        trial = study.ask(dists)
+        _evaluate(search, study, trial, dict(trial.params))
+    done = finished()
+    if progress:
+        progress(len(done), budget, _best(done))
+    best = _best(done)
+    if best is None:
+        raise FitError("no candidate reached the highest fidelity: raise the budget")
+    config = resolved(make_agent(search.agent, search.config(best.params)))
+    result = FitResult(search.out, done, best, config)
+    write_outputs(search, result)
+    return result
+
+
+def _best(done: Sequence[Candidate]) -> Candidate | None:
+    complete = [c for c in done if c.state == "complete"]
+    return min(complete, key=lambda c: (c.value, c.number)) if complete else None
+
+
+def write_outputs(search: Search, result: FitResult) -> None:
+    """search.csv, fitted.json and noise.json (with its plot) in the search's folder."""
+    rows = []
+    for c in result.candidates:
+        row = {"trial": c.number, "state": c.state, "runs": c.runs, "total_abcs": c.value}
+        row.update({p: c.params.get(p) for p in search.params})
+        for r, v in c.scores.items():
+            row[f"total_abcs_{r}"] = v
+            row[f"attempt_rmse_{r}"], row[f"accuracy_rmse_{r}"] = c.rmse[r]
+        rows.append(row)
+    pd.DataFrame(rows).to_csv(search.out / "search.csv", index=False)
+    noise = objective_noise(search, result.best)
+    (search.out / "noise.json").write_text(json.dumps(noise, indent=1) + "\n")
+    fitted = {
+        "parameters": {k: v for k, v in result.config.items() if k in BOUNDS},
+        "fit": {
+            "agent": search.agent,
+            "levels": [t for t, _ in search.levels],
+            "people": f"{search.humans_path.name} (sha256 {search.plan['people_sha256'][:16]}…)",
+            "objective": "total ABCS (S5), attempt and accuracy RMSE beside it",
+            "search": f"vtools fit: Optuna TPE over {', '.join(search.params)}; fidelities {list(search.fidelities)} "
+            f"runs per level, successive halving by {search.eta}; seed {search.seed}",
+            "candidates": len(result.candidates),
+            "chosen": {
+                "trial": result.best.number,
+                "total_abcs": result.best.value,
+                "runs": result.best.runs,
+                "bootstrap_sd": noise[str(result.best.runs)]["sd"],
+            },  # fmt: skip
+        },
+    }
+    (search.out / "fitted.json").write_text(json.dumps(fitted, indent=1) + "\n")
+    plot_search(search, result, noise)
+
+
+def objective_noise(search: Search, best: Candidate, replicates: int = 1000) -> dict[str, dict[str, float]]:
+    """The objective's noise at each fidelity the chosen candidate reached: the bootstrap sd and
+    95 % CI of its total ABCS (resampling runs within levels)."""
+    out = {}
+    path = search.trial_file(best.number)
+    for runs in sorted(best.scores):
+        row = search.score(path, runs, replicates=replicates)
+        reps = row.ci.get("total_abcs", (math.nan, math.nan))
+        out[str(runs)] = {"total_abcs": row.total_abcs, "sd": _bootstrap_sd(search, path, runs, replicates),
+                          "ci_low": reps[0], "ci_high": reps[1]}  # fmt: skip
+    return out
+
+
+def _bootstrap_sd(search: Search, path: Path, runs: int, replicates: int) -> float:
+    """The sd of total ABCS over bootstrap replicates of the model's runs within each level,
+    people's curves held fixed: how much the objective moves from the runs' luck alone."""
+    from ..analysis.loading import read_runs
+    from ..analysis.outcomes import CURVE_MAX_X, PAPER_CONVENTIONS
+
+    df = pd.read_csv(path)
+    part = path.with_name(f"{path.stem}.first{runs}.csv")
+    df[df["Idx"] < runs].to_csv(part, index=False)
+    try:
+        data = read_runs(part)
+    finally:
+        part.unlink(missing_ok=True)
+    rng = np.random.default_rng(0)
+    total = np.zeros(replicates)
+    for trial, _ in search.levels:
+        _, _, curves = data.outcomes[trial].resampled(rng, replicates, CURVE_MAX_X)
+        people = search.people.outcomes[trial].curve(CURVE_MAX_X)
+        total += np.abs(curves - people[None, :]).sum(axis=1) / PAPER_CONVENTIONS.abcs_divisor
+    return float(np.std(total, ddof=1))
+
+
+def plot_search(search: Search, result: FitResult, noise: dict[str, dict[str, float]]) -> Path:
+    """``search.png``: the best total ABCS so far against candidates, each candidate's score at
+    each fidelity, and the chosen candidate's noise at each fidelity."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    best_so_far, lowest = [], math.inf
+    for c in result.candidates:
+        if c.state == "complete":
+            lowest = min(lowest, c.value)
+        best_so_far.append(lowest)
+    colours = plt.get_cmap("viridis")(np.linspace(0, 0.85, len(search.fidelities)))
+    for r, colour in zip(search.fidelities, colours, strict=True):
+        xs = [c.number for c in result.candidates if r in c.scores]
+        ys = [c.scores[r] for c in result.candidates if r in c.scores]
+        a.scatter(xs, ys, s=14, color=colour, label=f"{r} runs per level")
+    a.step([c.number for c in result.candidates], best_so_far, where="post", color="black",
+           label="best so far (highest fidelity)")  # fmt: skip
+    a.set_xlabel("candidate")
+    a.set_ylabel("total ABCS (lower is better)")
+    a.legend(fontsize=8)
+    a.set_title(f"{search.agent}: {len(result.candidates)} candidates", fontsize=10)
+    rs = [int(r) for r in noise]
+    b.errorbar(rs, [noise[str(r)]["total_abcs"] for r in rs], yerr=[noise[str(r)]["sd"] for r in rs], fmt="o-",
+               capsize=4, color="black")  # fmt: skip
+    b.set_xscale("log")
+    b.set_xticks(rs, [str(r) for r in rs])
+    b.minorticks_off()
+    b.set_xlabel("runs per level")
+    b.set_ylabel("total ABCS ± bootstrap sd")
+    b.set_title(f"the chosen candidate ({result.best.number}): the objective's noise", fontsize=10)
+    fig.tight_layout()
+    path = search.out / "search.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def people_from_runs(runs: str | Path, out: str | Path) -> Path:
+    """A people's file (FullGameSuccessData.csv format) made of a model's runs, one participant
+    per run: for parameter recovery (fit the model to data it generated with known parameters).
+    Each placement is 1 s after the last, well inside people's time limit."""
+    df = pd.read_csv(runs)
+    df = df.assign(order=np.arange(len(df)))
+    df["AttemptNum"] = df.groupby(["Trial", "Idx"]).cumcount()
+    people = pd.DataFrame(
+        {
+            "ID": "run" + df["Idx"].astype(str),
+            "Trial": df["Trial"],
+            "AttemptNum": df["AttemptNum"],
+            "Tool": df["Tool"],
+            "PosX": df["PosX"],
+            "PosY": df["PosY"],
+            "Time": (df["AttemptNum"] + 1) * 1000.0,
+            "SuccessPlace": df["SuccessPlace"],
+        }
+    )
+    people.to_csv(out, index=False)
+    return Path(out)
