@@ -195,3 +195,13 @@ def test_load_agent_names_a_failing_import(tmp_path):
     assert isinstance(load_agent("virtualtools.benchmark.submission:RandomAgent"), RandomAgent)
     with pytest.raises(SubmissionError, match="step is a whole number"):
         load_agent("virtualtools.benchmark.submission:RandomAgent", {"step": 0})
+
+
+def test_every_agent_of_vtools_run_writes_its_score_file(tmp_path, monkeypatch):
+    """The guessing agent has no parameters: its score file records an empty configuration."""
+    monkeypatch.chdir(tmp_path)
+    out = CliRunner().invoke(app, ["baseline", "guessing", "--setup", "within_template", "--folds", "0", "--out",
+                                   "g.csv", "--json", "g.json"])  # fmt: skip
+    assert out.exit_code == 0, out.output
+    rec = json.loads((tmp_path / "g.json").read_text())
+    assert rec["config"] == {} and rec["runs"] == 1 and rec["verified"] is True

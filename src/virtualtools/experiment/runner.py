@@ -96,8 +96,10 @@ def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "c
 
 
 def resolved(agent: Any) -> dict[str, Any]:
-    """Every parameter an agent runs with (its ``to_dict``, else its config's)."""
-    return agent.to_dict() if hasattr(agent, "to_dict") else agent.config.to_dict()
+    """Every parameter an agent runs with (its ``to_dict``, else its config's; guessing has none)."""
+    if hasattr(agent, "to_dict"):
+        return agent.to_dict()
+    return agent.config.to_dict() if hasattr(agent, "config") else {}
 
 
 def _with_later_defaults(old: dict[str, Any], meta: dict[str, Any]) -> dict[str, Any]:
