@@ -220,8 +220,12 @@ def render(folder: Path = BOARD) -> str:
     for row, setup in rows():
         rec = recs.get((setup, row.key))
         for note in (rec or {}).get("notes", []):
-            if "FullGameSuccessData" not in note:  # people's file's notes are the same in every row
+            if not note.startswith("note: $H:"):  # people's file's notes: the same in every row, below
                 notes.append(f"* `{setup}-{row.key}`: {note.removeprefix('note: ')}")
+    people_notes = sorted({n.removeprefix("note: $H: ") for r in recs.values() for n in r.get("notes", [])
+                           if n.startswith("note: $H:")})  # fmt: skip
+    if people_notes:
+        notes.append(f"* every row with people's data: {'; '.join(people_notes)} (analysis.md, H2 and H3)")
     if notes:
         out += ["", "Notes recorded with the scores:", "", *notes]
     out += ["", END]

@@ -19,6 +19,7 @@ SCRIPT = REPO / "benchmarks" / "leaderboard.py"
 def board():
     spec = importlib.util.spec_from_file_location("leaderboard", SCRIPT)
     module = importlib.util.module_from_spec(spec)
+    sys.modules["leaderboard"] = module  # its dataclasses look their module up
     spec.loader.exec_module(module)
     return module
 
