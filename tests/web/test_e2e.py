@@ -348,9 +348,10 @@ def test_world_positions_are_exact_at_another_pixel_ratio_and_window_size(server
     ctx = browser.new_context(viewport={"width": 760, "height": 560}, device_scale_factor=2)
     page = ctx.new_page()
     to_playground(page, server.url, "E2E4", 20)
-    assert page.evaluate("vtApp.game.canvas.width") == 2 * round(
-        page.evaluate("vtApp.game.canvas.getBoundingClientRect().width")
-    )
+    # The backing store is in device pixels: twice the CSS width, rounded once (not twice the
+    # rounded CSS width: 493.625 CSS px is 987 device px).
+    css_width = page.evaluate("vtApp.game.canvas.getBoundingClientRect().width")
+    assert abs(page.evaluate("vtApp.game.canvas.width") - 2 * css_width) <= 0.5
     me = Player(page, Path("."))
     for tool, x, y in (("obj1", 301, 399), ("obj3", 77, 523), ("obj2", 555, 321)):
         assert me.place(tool, x, y)["payload"]["x"] == x

@@ -11,6 +11,7 @@ import random
 
 import pytest
 from participants import CHROMIUM, FLAGS, Tab, check_logs_against_store, config, new_context
+from playwright.sync_api import Error as PlaywrightError
 from serverproc import ServerProcess
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
@@ -148,9 +149,11 @@ def test_a_slow_network(server, browser):
     log: list = []
 
     def slow(route):
-        ctx_page = route.request.frame.page
-        ctx_page.wait_for_timeout(1500)
-        route.continue_()
+        try:
+            route.request.frame.page.wait_for_timeout(1500)
+            route.continue_()
+        except PlaywrightError:
+            pass  # the page went away while its request was held (a heartbeat at the end)
 
     a = Tab(ctx, server.url, "SLO", log)
     ctx.route("**/api/**", slow)
@@ -160,6 +163,7 @@ def test_a_slow_network(server, browser):
     a.collect()
     check_logs_against_store(server.url, log, a.sid)
     assert len(log) == 4
+    ctx.unroute_all(behavior="ignoreErrors")
     ctx.close()
 
 

@@ -231,7 +231,7 @@ def test_every_error_in_code_names_the_field():
         level.with_object("PLACED", level.objects["Box"])
     with pytest.raises(LevelError, match="radius: expected a positive number of px"):
         level.objects["Ball"].replace(radius=-1)
-    with pytest.raises(LevelError, match="vertices: polygon is not convex"):
+    with pytest.raises(LevelError, match="vertices: a polygon must be convex and clockwise"):
         Poly(name="P", density=1, vertices=PENTAGRAM)
 
 
