@@ -1,13 +1,14 @@
 """What the portable numerics cost: ``virtualtools.portable`` beside the CPU-dispatched numpy,
 scipy and libm functions it replaced, side by side in one process.
 
-    .venv/bin/python benchmarks/portable.py [--runs 1] [--repeats 200]
+    .venv/bin/python benchmarks/portable.py [--runs 2] [--repeats 200]
 
 1. Per call, on the sizes the agents use (a policy's 9 parameters, a prior batch of 64 draws,
    paramtune's 500-value likelihood): median time of each implementation and their ratio.
 2. Whole SSUP runs on the 20 paper levels (serial, one core): each run played twice, once with
    the portable functions and once with numpy/scipy's swapped back into the agents' modules,
-   in alternating order; the median per-run ratio and the totals. The two play the same
+   which goes first alternating from pair to pair, after an untimed run that warms each level's
+   caches; the median per-run ratio and the totals. The two play the same
    placements wherever the dispatched functions happen to round correctly (nearly always).
 """
 
@@ -74,14 +75,17 @@ def per_call(repeats: int) -> Table:
 def runs(n_runs: int) -> Table:
     files = {k: v for k, v in level_files().items() if k != "FridgeMagnet"}
     cfg = SSUPConfig.fitted()
-    ratios, tot_new, tot_old, same = [], 0.0, 0.0, 0
+    ratios, tot_new, tot_old, same, k = [], 0.0, 0.0, 0, 0
     for name, path in files.items():
         level = load_level(path)
-        play(SSUP(SSUPConfig(n_init=1, n_sims=1, n_iters=1)), level, 0, max_attempts=1)  # warm the worker
+        # Warm the worker and the level's caches (the prior's columns, the level in the engine)
+        # with a whole run that is not timed, so neither order pays for the first run.
+        play(SSUP(cfg), level, run_seed(1, name, 0), max_attempts=11)
         for i in range(n_runs):
             seed = run_seed(0, name, i)
             timed = {}
-            for which in ("portable", "numpy") if i % 2 == 0 else ("numpy", "portable"):
+            k += 1  # alternate which goes first over every timed pair, not only within a level
+            for which in ("portable", "numpy") if k % 2 else ("numpy", "portable"):
                 t0 = time.perf_counter()
                 if which == "numpy":
                     with dispatched():
@@ -112,7 +116,7 @@ def runs(n_runs: int) -> Table:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=1, help="SSUP runs per paper level (each played twice)")
+    ap.add_argument("--runs", type=int, default=2, help="SSUP runs per paper level (each played twice)")
     ap.add_argument("--repeats", type=int, default=200)
     args = ap.parse_args()
     console = Console()
