@@ -40,9 +40,11 @@ def test_every_row_has_a_score_file_recording_its_command():
 
 
 def test_no_score_file_names_a_machine_path():
+    # The repository's own parent folder and the usual roots of a checkout or a temporary folder.
+    roots = [str(REPO.parent) + "/", *(f"/{top}/" for top in ("home", "tmp", "work"))]
     for path in (REPO / "docs" / "leaderboard").glob("*.json"):
         text = path.read_text()
-        assert "/work/" not in text and "/home/" not in text and "/tmp/" not in text, path.name
+        assert not [r for r in roots if r in text], path.name
 
 
 def test_the_page_is_what_the_score_files_render():
