@@ -91,3 +91,87 @@ def test_a_killed_search_resumes_to_the_uninterrupted_result_on_any_executor(peo
 
     changed = subprocess.run([*fit_cmd(whole, people, "--resume"), "--seed", "3"], capture_output=True, text=True)
     assert changed.returncode == 1 and "cannot resume a different search (differs in ['seed']" in changed.stderr
+
+
+@pytest.mark.slow
+def test_the_sensitivity_around_the_optimum_reuses_its_runs_and_covers_every_choice(people, tmp_path):
+    out = tmp_path / "s" / "out"
+    out.parent.mkdir()
+    cmd = fit_cmd(out, people, "--sensitivity-points", "3")
+    cmd[cmd.index("threshold,epsilon")] = "threshold,retry_counterfactuals"
+    cmd[cmd.index("--budget") + 1] = "4"
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    search = pd.read_csv(out / "search.csv")
+    fitted = json.loads((out / "fitted.json").read_text())
+    best = search.loc[search["trial"] == fitted["fit"]["chosen"]["trial"]].iloc[0]
+    sens = pd.read_csv(out / "sensitivity.csv")
+    assert set(sens["parameter"]) == {"threshold", "retry_counterfactuals"} and set(sens["runs"]) == {2}
+    assert sorted(sens.loc[sens["parameter"] == "retry_counterfactuals", "value"].astype(str)) == ["False", "True"]
+    thr = sens[sens["parameter"] == "threshold"]
+    assert {0.3, 1.0} <= set(thr["value"].astype(float)) and thr["optimum"].sum() == 1
+    assert float(thr.loc[thr["optimum"], "value"].iloc[0]) == fitted["parameters"]["threshold"]
+    # The optimum's runs are the chosen candidate's first two, copied: its score is the search's at 2 runs,
+    # and a replay of its configuration plays the same runs (common random numbers).
+    for param in ("threshold", "retry_counterfactuals"):
+        at = sens[(sens["parameter"] == param) & sens["optimum"]].iloc[0]
+        assert at["total_abcs"] == pytest.approx(best["total_abcs_2"], abs=1e-12)
+        assert at["ci_low"] <= at["total_abcs"] <= at["ci_high"]
+    value = fitted["parameters"]["threshold"]
+    copied = pd.read_csv(out / "sensitivity" / "threshold" / f"threshold={value}.csv")
+    config = {**BASE, "threshold": value, "retry_counterfactuals": fitted["parameters"]["retry_counterfactuals"]}
+    run_sweep("ssup", load_levels(LEVELS), 2, tmp_path / "replay.csv", config=config, seed=0)
+    pd.testing.assert_frame_equal(copied, pd.read_csv(tmp_path / "replay.csv"))
+    assert (out / "sensitivity.png").is_file()
+
+
+@pytest.mark.slow
+def test_cross_validation_scores_each_level_by_the_fit_that_did_not_see_it(people, tmp_path):
+    out = tmp_path / "cv" / "out"
+    out.parent.mkdir()
+    cmd = [*fit_cmd(out, people, "--cv", "2"), "--budget", "3"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    table = pd.read_csv(out / "cv.csv")
+    summary = json.loads((out / "cv.json").read_text())
+    assert sorted(table["level"]) == ["Bridge_A", "Nudge_A"] and sorted(table["fold"]) == [0, 1]
+    assert summary["heldout_total_abcs"] == pytest.approx(table["heldout_abcs"].sum())
+    for fold in summary["per_fold"]:
+        (level,) = fold["test_levels"]
+        sub = out / "cv" / f"fold{fold['fold']}"
+        other = next(t for t in ("Bridge_A", "Nudge_A") if t != level)
+        assert json.loads((sub / "plan.json").read_text())["levels"].keys() == {other}  # fitted without it
+        held = pd.read_csv(sub / "heldout.csv")
+        assert set(held["Trial"]) == {level} and held["Idx"].max() == 3  # the highest fidelity's 4 runs
+        assert held.groupby("Idx")["Tool"].size().ge(1).all()
+        # Its held-out score is its level's ABCS from the held-out runs, recomputed here.
+        mine = [lv for lv in load_levels(LEVELS) if lv[0] == level]
+        s = Search("ssup", mine, people, tmp_path / "x", params=["threshold"], base=BASE)
+        row = s.score(sub / "heldout.csv", 4)
+        assert table.set_index("level").loc[level, "heldout_abcs"] == pytest.approx(row.level(level).abcs)
+        assert fold["test_total_abcs"] == pytest.approx(row.level(level).abcs)
+    again = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0, again.stderr
+    pd.testing.assert_frame_equal(pd.read_csv(out / "cv.csv"), table)
+    bad = subprocess.run([*fit_cmd(tmp_path / "bad", people, "--cv", "3")], capture_output=True, text=True)
+    assert bad.returncode == 1 and "--cv is a number of folds from 2 to the number of levels (2)" in bad.stderr
+
+
+def test_a_configuration_that_cannot_play_a_level_is_recorded_as_unplayable(tmp_path):
+    """sigma_x = 2 px puts every prior draw of Bridge_B's largest tool beside an object, where it
+    never fits: that candidate is unplayable, with the agent's reason, and the search says so."""
+    from virtualtools.experiment.fit import candidates, run_search
+
+    level = load_levels([SUITE_DIR / "Bridge_B.json"])
+    run_sweep("ssup", load_levels(LEVELS[:1]), 1, tmp_path / "truth.csv", config=BASE, seed=1)
+    people = people_from_runs(tmp_path / "truth.csv", tmp_path / "people.csv")
+    people_b = pd.read_csv(people).assign(Trial="Bridge_B")
+    people_b.to_csv(tmp_path / "people_b.csv", index=False)
+    search = Search("ssup", level, tmp_path / "people_b.csv", tmp_path / "out", params=["threshold"],
+                    fidelities=[1], base={**BASE, "sigma_x": 2.0})  # fmt: skip
+    with pytest.raises(FitError, match=r"candidate 0 was unplayable: level 'Bridge_B': no legal placement of tool"):
+        run_search(search, 1)
+    optuna = pytest.importorskip("optuna")
+    study = optuna.load_study(study_name="fit", storage=f"sqlite:///{tmp_path / 'out' / 'study.db'}")
+    (only,) = candidates(study, [1])
+    assert only.state == "unplayable" and only.runs == 0 and "12800" in only.why

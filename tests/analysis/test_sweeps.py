@@ -9,8 +9,8 @@ import pytest
 from typer.testing import CliRunner
 
 from virtualtools.agents.base import AgentError
-from virtualtools.analysis.sweeps import parse_values
 from virtualtools.cli import app
+from virtualtools.experiment.sweeps import parse_values
 
 
 def test_values_are_typed_as_the_parameter():

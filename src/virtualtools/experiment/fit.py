@@ -16,6 +16,10 @@ well but keeps its state in memory and treats every parameter as continuous. Eac
 sampler is seeded from (seed, trial number), so the suggestions depend only on the search's
 history: a search stopped and resumed suggests what an uninterrupted one would.
 
+**Start.** The first candidate is the base configuration (``--config``; SSUP's fitted values
+where it is silent, moved into the range where they lie outside it), so a search begins where
+the last fit ended and can only improve on it; ``plan.json`` records it.
+
 **Fidelities.** A candidate first plays ``fidelities[0]`` runs per level; it goes on to the next
 fidelity (its run file extended: the first runs are reused, never played again) only if its
 score is among the best ``1/eta`` of the scores at that fidelity so far (successive halving,
@@ -38,13 +42,14 @@ import json
 import logging
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from ..agents.base import AgentError
 from ..errors import VirtualToolsError
 from ..world import Level
 from .runner import MAX_ATTEMPTS, make_agent, resolved, run_sweep
@@ -56,12 +61,32 @@ STARTUP = 8  # trials drawn at random before TPE models the history
 
 @dataclass(frozen=True)
 class Bound:
-    """A parameter's search range: ``low`` to ``high``, integer or real, on a log scale or not."""
+    """A parameter's search range: ``low`` to ``high``, integer or real, on a log scale or not;
+    or, for a structural switch, its ``choices``."""
 
-    low: float
-    high: float
+    low: float = math.nan
+    high: float = math.nan
     integer: bool = False
     log: bool = False
+    choices: tuple[Any, ...] | None = None
+
+    def record(self) -> dict[str, Any]:
+        """The bound as the plan records it (a range's record has no ``choices`` key)."""
+        if self.choices is not None:
+            return {"choices": list(self.choices)}
+        return {"low": self.low, "high": self.high, "integer": self.integer, "log": self.log}
+
+    def grid(self, points: int, centre: Any) -> list[Any]:
+        """``points`` values spread over the range (geometrically on a log scale; integers
+        rounded, repeats dropped), with ``centre`` among them; every choice of a switch."""
+        if self.choices is not None:
+            return list(self.choices)
+        if self.log:
+            xs = np.geomspace(self.low, self.high, points)
+        else:
+            xs = np.linspace(self.low, self.high, points)
+        values = [int(round(x)) for x in xs] if self.integer else [float(x) for x in xs]
+        return sorted(set(values) | {centre})
 
 
 # SSUP's ten parameters (SSUPConfig): ranges wide enough for people, narrow enough to search.
@@ -77,6 +102,10 @@ BOUNDS: dict[str, Bound] = {
     "noise_direction": Bound(0.0, 0.6),
     "noise_elasticity": Bound(0.0, 0.6),
 }
+# Structural choices the published runs leave open (agents/ssup.py, note 11), fitted only when
+# named: --params ...,retry_counterfactuals.
+SWITCHES: dict[str, Bound] = {"retry_counterfactuals": Bound(choices=(False, True))}
+BOUNDS_ALL = {**BOUNDS, **SWITCHES}
 AGENTS = ("ssup", "prior_sim", "prior_update", "sim_update")
 
 
@@ -90,17 +119,18 @@ class Candidate:
 
     number: int
     params: dict[str, Any]
-    state: str  # "complete" (reached the highest fidelity) or "pruned"
+    state: str  # "complete" (reached the highest fidelity), "pruned" or "unplayable"
     scores: dict[int, float]  # runs per level -> total ABCS
     rmse: dict[int, tuple[float, float]]  # runs per level -> (attempt RMSE, accuracy RMSE)
+    why: str = ""  # for an "unplayable" candidate: the level it could not play, and why
 
     @property
     def runs(self) -> int:
-        return max(self.scores)
+        return max(self.scores, default=0)
 
     @property
     def value(self) -> float:
-        return self.scores[self.runs]
+        return self.scores[self.runs] if self.scores else math.nan
 
 
 @dataclass
@@ -118,9 +148,9 @@ def parse_params(names: str | Sequence[str] | None) -> list[str]:
     if names is None:
         return list(BOUNDS)
     items = [n.strip() for n in (names.split(",") if isinstance(names, str) else names) if n.strip()]
-    unknown = sorted(set(items) - set(BOUNDS))
+    unknown = sorted(set(items) - set(BOUNDS_ALL))
     if unknown or not items:
-        raise FitError(f"unknown parameter(s) {unknown} to fit; the parameters are {', '.join(BOUNDS)}")
+        raise FitError(f"unknown parameter(s) {unknown} to fit; the parameters are {', '.join(BOUNDS_ALL)}")
     return list(dict.fromkeys(items))
 
 
@@ -130,6 +160,13 @@ def check_fidelities(fidelities: Sequence[int]) -> tuple[int, ...]:
     if not fid or any(f < 1 for f in fid) or any(b <= a for a, b in zip(fid, fid[1:], strict=False)):
         raise FitError(f"fidelities are increasing runs per level (e.g. 8,32,125), got {list(fidelities)}")
     return fid
+
+
+def _within(bound: Bound, value: Any) -> Any:
+    if bound.choices is not None:
+        return value if value in bound.choices else bound.choices[0]
+    v = min(max(value, bound.low), bound.high)
+    return int(round(v)) if bound.integer else float(v)
 
 
 def _sha(path: Path) -> str:
@@ -166,12 +203,15 @@ class Search:
         clash = sorted(set(self.base) & set(self.params))
         if clash:
             raise FitError(f"parameter(s) {clash} are both fitted and fixed by the base configuration")
-        make_agent(agent, self.base)  # a bad base configuration fails now, with its message
+        start = resolved(make_agent(agent, self.base))  # a bad base configuration fails now, with its message
+        # The first candidate: the base configuration's values (SSUP's fitted ones where the base is
+        # silent), moved into the search's range where they lie outside it.
+        self.start = {p: _within(BOUNDS_ALL[p], start[p]) for p in self.params}
         self.humans_path = Path(humans)
         self.people = read_people(self.humans_path)
         self.plan = {
             "agent": agent,
-            "params": {p: asdict(BOUNDS[p]) for p in self.params},
+            "params": {p: BOUNDS_ALL[p].record() for p in self.params},
             "fidelities": list(self.fidelities),
             "eta": eta,
             "seed": self.seed,
@@ -208,7 +248,14 @@ class Search:
         return compare(self.people, [data], replicates=replicates, levels=levels).models[0]
 
     def trial_file(self, number: int) -> Path:
+        """Candidate ``number``'s run file."""
         return self.out / "trials" / f"t{number:04d}.csv"
+
+    def on(self, levels: Sequence[tuple[str, Level]], out: str | Path) -> Search:
+        """The same search (agent, parameters, fidelities, seed, people) on other levels, in ``out``."""
+        return Search(self.agent, levels, self.humans_path, out, params=self.params, fidelities=self.fidelities,
+                      eta=self.eta, seed=self.seed, base=self.base, attempts=self.attempts,
+                      executor=self.executor)  # fmt: skip
 
 
 def _optuna() -> Any:
@@ -224,8 +271,10 @@ def _distributions(search: Search) -> dict[str, Any]:
     optuna = _optuna()
     out = {}
     for name in search.params:
-        b = BOUNDS[name]
-        if b.integer:
+        b = BOUNDS_ALL[name]
+        if b.choices is not None:
+            out[name] = optuna.distributions.CategoricalDistribution(b.choices)
+        elif b.integer:
             out[name] = optuna.distributions.IntDistribution(int(b.low), int(b.high), log=b.log)
         else:
             out[name] = optuna.distributions.FloatDistribution(b.low, b.high, log=b.log)
@@ -241,12 +290,13 @@ def _open(search: Search, resume: bool) -> Any:
                 f"{search.out} holds a search already; pass --resume to continue it, or choose another folder"
             )
         old = json.loads(plan_file.read_text())
+        old.pop("start", None)  # a record of where it began, not a condition (the study holds it)
         if old != search.plan:
             diff = sorted(k for k in search.plan if old.get(k) != search.plan[k])
             raise FitError(f"{search.out}: cannot resume a different search (differs in {diff}; see plan.json)")
     else:
         search.out.mkdir(parents=True, exist_ok=True)
-        plan_file.write_text(json.dumps(search.plan, indent=1) + "\n")
+        plan_file.write_text(json.dumps({**search.plan, "start": search.start}, indent=1) + "\n")
     storage = f"sqlite:///{(search.out / 'study.db').resolve()}"
     return optuna.create_study(storage=storage, study_name="fit", direction="minimize", load_if_exists=True)
 
@@ -267,7 +317,14 @@ def _evaluate(search: Search, study: Any, trial: Any, params: dict[str, Any]) ->
     optuna = _optuna()
     path = search.trial_file(trial.number)
     for k, runs in enumerate(search.fidelities):
-        search.play(path, params, runs)
+        try:
+            search.play(path, params, runs)
+        except AgentError as e:
+            # A configuration that cannot play a level (e.g. a prior too narrow to find a legal
+            # placement) is no candidate: recorded as unplayable, with why, and the search goes on.
+            trial.set_user_attr("unplayable", str(e))
+            study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+            return
         row = search.score(path, runs)
         if runs not in trial.storage.get_trial(trial._trial_id).intermediate_values:
             trial.report(row.total_abcs, runs)
@@ -282,13 +339,15 @@ def _evaluate(search: Search, study: Any, trial: Any, params: dict[str, Any]) ->
 def candidates(study: Any, fidelities: Sequence[int]) -> list[Candidate]:
     """The finished candidates of a study, in order."""
     optuna = _optuna()
-    done = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    states = optuna.trial.TrialState
     out = []
-    for t in study.get_trials(deepcopy=False, states=done):
+    for t in study.get_trials(deepcopy=False, states=(states.COMPLETE, states.PRUNED, states.FAIL)):
+        if t.state == states.FAIL and "unplayable" not in t.user_attrs:
+            continue  # dropped before it played (run_search)
         scores = {int(r): float(v) for r, v in sorted(t.intermediate_values.items())}
         rmse = {int(r): tuple(t.user_attrs.get(f"rmse_{r}", (math.nan, math.nan))) for r in scores}
-        state = "complete" if t.state == optuna.trial.TrialState.COMPLETE else "pruned"
-        out.append(Candidate(t.number, dict(t.params), state, scores, rmse))
+        state = {states.COMPLETE: "complete", states.PRUNED: "pruned", states.FAIL: "unplayable"}[t.state]
+        out.append(Candidate(t.number, dict(t.params), state, scores, rmse, t.user_attrs.get("unplayable", "")))
     return out
 
 
@@ -322,6 +381,8 @@ def run_search(
             n_startup_trials=STARTUP,
             multivariate=True,
         )
+        if not study.get_trials(deepcopy=False):
+            study.enqueue_trial(search.start)  # the first candidate: the configuration the search starts from
         trial = study.ask(dists)
         _evaluate(search, study, trial, dict(trial.params))
     done = finished()
@@ -329,9 +390,12 @@ def run_search(
         progress(len(done), budget, _best(done))
     best = _best(done)
     if best is None:
-        raise FitError("no candidate reached the highest fidelity: raise the budget")
+        why = next((f" (candidate {c.number} was unplayable: {c.why})" for c in done if c.why), "")
+        raise FitError(f"no candidate reached the highest fidelity: raise the budget{why}")
     config = resolved(make_agent(search.agent, search.config(best.params)))
     result = FitResult(search.out, done, best, config)
+    from .fit_outputs import write_outputs  # the records and plots (a module of their own)
+
     write_outputs(search, result)
     return result
 
@@ -339,117 +403,6 @@ def run_search(
 def _best(done: Sequence[Candidate]) -> Candidate | None:
     complete = [c for c in done if c.state == "complete"]
     return min(complete, key=lambda c: (c.value, c.number)) if complete else None
-
-
-def write_outputs(search: Search, result: FitResult) -> None:
-    """search.csv, fitted.json and noise.json (with its plot) in the search's folder."""
-    rows = []
-    for c in result.candidates:
-        row = {"trial": c.number, "state": c.state, "runs": c.runs, "total_abcs": c.value}
-        row.update({p: c.params.get(p) for p in search.params})
-        for r, v in c.scores.items():
-            row[f"total_abcs_{r}"] = v
-            row[f"attempt_rmse_{r}"], row[f"accuracy_rmse_{r}"] = c.rmse[r]
-        rows.append(row)
-    pd.DataFrame(rows).to_csv(search.out / "search.csv", index=False)
-    noise = objective_noise(search, result.best)
-    (search.out / "noise.json").write_text(json.dumps(noise, indent=1) + "\n")
-    fitted = {
-        "parameters": {k: v for k, v in result.config.items() if k in BOUNDS},
-        "fit": {
-            "agent": search.agent,
-            "levels": [t for t, _ in search.levels],
-            "people": f"{search.humans_path.name} (sha256 {search.plan['people_sha256'][:16]}…)",
-            "objective": "total ABCS (S5), attempt and accuracy RMSE beside it",
-            "search": f"vtools fit: Optuna TPE over {', '.join(search.params)}; fidelities {list(search.fidelities)} "
-            f"runs per level, successive halving by {search.eta}; seed {search.seed}",
-            "candidates": len(result.candidates),
-            "chosen": {
-                "trial": result.best.number,
-                "total_abcs": result.best.value,
-                "runs": result.best.runs,
-                "bootstrap_sd": noise[str(result.best.runs)]["sd"],
-            },  # fmt: skip
-        },
-    }
-    (search.out / "fitted.json").write_text(json.dumps(fitted, indent=1) + "\n")
-    plot_search(search, result, noise)
-
-
-def objective_noise(search: Search, best: Candidate, replicates: int = 1000) -> dict[str, dict[str, float]]:
-    """The objective's noise at each fidelity the chosen candidate reached: the bootstrap sd and
-    95 % CI of its total ABCS (resampling runs within levels)."""
-    out = {}
-    path = search.trial_file(best.number)
-    for runs in sorted(best.scores):
-        row = search.score(path, runs, replicates=replicates)
-        reps = row.ci.get("total_abcs", (math.nan, math.nan))
-        out[str(runs)] = {"total_abcs": row.total_abcs, "sd": _bootstrap_sd(search, path, runs, replicates),
-                          "ci_low": reps[0], "ci_high": reps[1]}  # fmt: skip
-    return out
-
-
-def _bootstrap_sd(search: Search, path: Path, runs: int, replicates: int) -> float:
-    """The sd of total ABCS over bootstrap replicates of the model's runs within each level,
-    people's curves held fixed: how much the objective moves from the runs' luck alone."""
-    from ..analysis.loading import read_runs
-    from ..analysis.outcomes import CURVE_MAX_X, PAPER_CONVENTIONS
-
-    df = pd.read_csv(path)
-    part = path.with_name(f"{path.stem}.first{runs}.csv")
-    df[df["Idx"] < runs].to_csv(part, index=False)
-    try:
-        data = read_runs(part)
-    finally:
-        part.unlink(missing_ok=True)
-    rng = np.random.default_rng(0)
-    total = np.zeros(replicates)
-    for trial, _ in search.levels:
-        _, _, curves = data.outcomes[trial].resampled(rng, replicates, CURVE_MAX_X)
-        people = search.people.outcomes[trial].curve(CURVE_MAX_X)
-        total += np.abs(curves - people[None, :]).sum(axis=1) / PAPER_CONVENTIONS.abcs_divisor
-    return float(np.std(total, ddof=1))
-
-
-def plot_search(search: Search, result: FitResult, noise: dict[str, dict[str, float]]) -> Path:
-    """``search.png``: the best total ABCS so far against candidates, each candidate's score at
-    each fidelity, and the chosen candidate's noise at each fidelity."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
-    best_so_far, lowest = [], math.inf
-    for c in result.candidates:
-        if c.state == "complete":
-            lowest = min(lowest, c.value)
-        best_so_far.append(lowest)
-    colours = plt.get_cmap("viridis")(np.linspace(0, 0.85, len(search.fidelities)))
-    for r, colour in zip(search.fidelities, colours, strict=True):
-        xs = [c.number for c in result.candidates if r in c.scores]
-        ys = [c.scores[r] for c in result.candidates if r in c.scores]
-        a.scatter(xs, ys, s=14, color=colour, label=f"{r} runs per level")
-    a.step([c.number for c in result.candidates], best_so_far, where="post", color="black",
-           label="best so far (highest fidelity)")  # fmt: skip
-    a.set_xlabel("candidate")
-    a.set_ylabel("total ABCS (lower is better)")
-    a.legend(fontsize=8)
-    a.set_title(f"{search.agent}: {len(result.candidates)} candidates", fontsize=10)
-    rs = [int(r) for r in noise]
-    b.errorbar(rs, [noise[str(r)]["total_abcs"] for r in rs], yerr=[noise[str(r)]["sd"] for r in rs], fmt="o-",
-               capsize=4, color="black")  # fmt: skip
-    b.set_xscale("log")
-    b.set_xticks(rs, [str(r) for r in rs])
-    b.minorticks_off()
-    b.set_xlabel("runs per level")
-    b.set_ylabel("total ABCS ± bootstrap sd")
-    b.set_title(f"the chosen candidate ({result.best.number}): the objective's noise", fontsize=10)
-    fig.tight_layout()
-    path = search.out / "search.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def people_from_runs(runs: str | Path, out: str | Path) -> Path:

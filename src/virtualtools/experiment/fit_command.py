@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from ..cli_support import LAUNCH_SWAP_HELP, CliError, echo_err
+from ..cli_support import LAUNCH_SWAP_HELP, CliError
 from ..world.files import LAUNCH_SWAP_DEFAULT
 
 
@@ -28,10 +28,23 @@ def fit_cmd(
     ] = None,
     executor: Annotated[str, typer.Option(help="serial, pool, a number of processes, or ray")] = "serial",
     resume: Annotated[bool, typer.Option(help="Continue the search in OUT")] = False,
+    cv: Annotated[
+        int | None, typer.Option(help="K-fold cross-validation over levels instead of one fit (K >= 2)")
+    ] = None,
+    sensitivity_points: Annotated[
+        int, typer.Option(min=0, help="Values per parameter in the sensitivity around the optimum (0: none)")
+    ] = 5,
+    sensitivity_runs: Annotated[
+        int | None, typer.Option(min=1, help="Runs per level in the sensitivity (default: the second-highest fidelity)")
+    ] = None,
     launch_swap: Annotated[bool, typer.Option(help=LAUNCH_SWAP_HELP)] = LAUNCH_SWAP_DEFAULT,
 ) -> None:
     """Fit an agent's parameters to people: a joint search (Optuna TPE), multi-fidelity
-    (successive halving over runs per level), common random numbers, resumable (--resume)."""
+    (successive halving over runs per level), common random numbers, resumable (--resume); then
+    the sensitivity around the optimum (Fig. S2). With --cv K: a K-fold cross-validation over
+    levels instead (each fold fitted on the others, scored on its own levels)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
     from ..agents.command import _executor
     from ..world.executors import close_shared
     from .fit import Search, check_fidelities, parse_params, run_search
@@ -41,23 +54,64 @@ def fit_cmd(
         fid = check_fidelities([int(f) for f in fidelities.split(",") if f.strip()])
     except ValueError:
         raise CliError(f"--fidelities is runs per level, comma-separated (e.g. 8,32,125), got {fidelities!r}") from None
+    if sensitivity_points == 1:
+        raise CliError("--sensitivity-points is 0 (no sensitivity) or at least 2 values per parameter")
     base = load_config(config) if config else None
     search = Search(agent, load_levels(levels, launch_swap=launch_swap), humans, out, params=parse_params(params),
                     fidelities=fid, eta=eta, seed=seed, base=base, executor=_executor(executor))  # fmt: skip
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+               TextColumn("{task.fields[best]}"))  # fmt: skip
 
-    def report(done, total, best):
-        where = f"best so far {best.value:.3f} (candidate {best.number}, {best.runs} runs per level)" if best else ""
-        echo_err(f"fit: {done}/{total} candidates finished {where}".rstrip())
+    def best_text(best):
+        return f"best {best.value:.3f} (candidate {best.number}, {best.runs} runs/level)" if best else ""
 
     try:
-        result = run_search(search, budget, resume=resume, progress=report)
+        with Progress(*columns, transient=False) as bar:
+            if cv is not None:
+                from .fit_cv import cross_validate
+
+                tasks: dict[int, int] = {}
+
+                def fold_report(fold, done, total, best):
+                    if fold not in tasks:
+                        tasks[fold] = bar.add_task(f"fold {fold}: candidates", total=total, best="")
+                    bar.update(tasks[fold], completed=done, best=best_text(best))
+
+                result = cross_validate(search, cv, budget, resume=resume, progress=fold_report)
+            else:
+                task = bar.add_task("candidates", total=budget, best="")
+
+                def search_report(done, total, best):
+                    bar.update(task, completed=done, best=best_text(best))
+
+                fitted = run_search(search, budget, resume=resume, progress=search_report)
+                if sensitivity_points:
+                    from .fit_outputs import run_sensitivity
+
+                    bars: dict[str, int] = {}
+
+                    def sens_report(param, value, done, total):  # one bar per parameter, value by value
+                        if param not in bars:
+                            bars[param] = bar.add_task("", total=total, best="")
+                        bar.update(bars[param], description=f"sensitivity {param}={value}", completed=done, total=total)
+
+                    run_sensitivity(search, fitted, points=sensitivity_points, runs=sensitivity_runs,
+                                    progress=sens_report)  # fmt: skip
     finally:
         close_shared()
-    typer.echo(f"chosen: candidate {result.best.number}, total ABCS {result.best.value:.3f} on "
-               f"{result.best.runs} runs per level")  # fmt: skip
+    if cv is not None:
+        for f, r in enumerate(result.folds):
+            typer.echo(f"fold {f}: chosen candidate {r.best.number}, train total ABCS {r.best.value:.3f}")
+        typer.echo(f"held-out total ABCS {result.heldout_total:.3f}; in sample {result.insample_total:.3f} "
+                   f"({len(result.table)} levels, {fid[-1]} runs per level)")  # fmt: skip
+        typer.echo(f"wrote {out / 'cv.csv'}, {out / 'cv.json'}, {out / 'cv.png'}")
+        return
+    typer.echo(f"chosen: candidate {fitted.best.number}, total ABCS {fitted.best.value:.3f} on "
+               f"{fitted.best.runs} runs per level")  # fmt: skip
     for name in search.params:
-        typer.echo(f"  {name} = {result.best.params[name]!r}")
-    typer.echo(f"wrote {out / 'fitted.json'}, {out / 'search.csv'}, {out / 'noise.json'}, {out / 'search.png'}")
+        typer.echo(f"  {name} = {fitted.best.params[name]!r}")
+    extra = f", {out / 'sensitivity.csv'}, {out / 'sensitivity.png'}" if sensitivity_points else ""
+    typer.echo(f"wrote {out / 'fitted.json'}, {out / 'search.csv'}, {out / 'noise.json'}, {out / 'search.png'}{extra}")
 
 
 def register(app: typer.Typer) -> None:

@@ -17,10 +17,10 @@ from typing import Any
 
 from ..agents.base import AgentError
 from ..agents.ssup import VARIANTS, SSUPConfig
-from ..experiment.runner import run_sweep
+from ..analysis.figures import save, sensitivity_plot
+from ..analysis.sensitivity import Sensitivity, sensitivity
 from ..world import Level
-from .figures import save, sensitivity_plot
-from .sensitivity import Sensitivity, sensitivity
+from .runner import run_sweep
 
 
 def parse_values(param: str, text: str) -> list[Any]:
