@@ -49,6 +49,7 @@ COMMAND_MODULES = [
     "virtualtools.world.command",
     "virtualtools.experiment.command",
     "virtualtools.experiment.fit_command",
+    "virtualtools.experiment.edit_command",
     "virtualtools.analysis.command",
     "virtualtools.levels.command",
     "virtualtools.agents.command",

@@ -4,13 +4,75 @@ does a random placement of each tool solve it (the grid guessing rate, ``levels.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Any, Annotated
 
 import typer
 
 from ..cli_support import in_range, progress
-from .guessing import OFFSET, STEP, grid, grid_rate
+from .guessing import OFFSET, STEP, GridRate, grid, grid_rate
+
+if TYPE_CHECKING:
+    from ..world import Level, Outcome
+    from .review import Finding
+
+
+@dataclass(frozen=True)
+class DesignCheck:
+    """What ``vtools check`` finds on a valid level: the review's findings, the grid's guessing
+    rates, whether no action solves it and the no-action run."""
+
+    step: int
+    findings: list[Finding]
+    rates: dict[str, GridRate]
+    no_action_solves: bool
+    baseline: Outcome
+
+    def record(self) -> dict[str, Any]:
+        """The JSON record of ``vtools check --json`` (less the file and the engine)."""
+        n = len(grid(self.step, OFFSET))
+        return {
+            "valid": True,
+            "no_action": {
+                "success": self.no_action_solves,
+                "time": self.baseline.time,
+                "min_distance": self.baseline.min_distance,
+            },
+            "guessing": {
+                t: {"rate": r.rate, "successes": r.successes, "legal": r.legal, "grid": n} for t, r in self.rates.items()
+            },
+            "grid": {"step": self.step, "offset": OFFSET},
+            "findings": [
+                {"severity": f.severity, "code": f.code, "message": f.message, "where": list(f.where)}
+                for f in self.findings
+            ],
+        }
+
+
+def check_design(
+    level: Level, *, step: int = STEP, executor: Any = None, advance: Callable[[int], None] | None = None
+) -> DesignCheck:
+    """Review ``level`` as ``vtools check`` does: the no-action run, each tool's rate on the
+    ``step``-px grid and the design review; ``advance(n)`` counts grid points as they are done
+    (``len(grid) * tools`` in all)."""
+    from ..world import simulate_no_action  # noqa: PLC0415
+    from .batch import no_action_succeeds  # noqa: PLC0415
+    from .review import review  # noqa: PLC0415
+
+    # no_action_succeeds: a level whose target is the placed tool cannot be solved by nothing.
+    solved = no_action_succeeds(level)
+    baseline = simulate_no_action(level)
+    points = grid(step, OFFSET)
+    rates = {}
+    for tool in level.tool_order:
+        r = grid_rate(level, tool, step=step, offset=OFFSET, executor=executor, progress=advance)
+        if advance:
+            advance(len(points) - r.legal)
+        rates[tool] = r
+    findings = review(level, rates=rates, no_action_solves=solved, grid_step=step)
+    return DesignCheck(step, findings, rates, solved, baseline)
 
 
 def check(
@@ -30,41 +92,16 @@ def check(
     share of legal grid placements (every STEP px, deterministic physics) that solve it. Exits 1
     on an error, and with --strict on a warning."""
     from .. import engine_info  # noqa: PLC0415
-    from ..world import load_level, simulate_no_action  # noqa: PLC0415
-    from .batch import no_action_succeeds  # noqa: PLC0415
-    from .review import review  # noqa: PLC0415
+    from ..world import load_level  # noqa: PLC0415
 
     level = load_level(level_file)  # every validation error ends the command here
-    # no_action_succeeds: a level whose target is the placed tool cannot be solved by nothing.
-    solved = no_action_succeeds(level)
-    baseline = simulate_no_action(level)
     points = grid(step, OFFSET)
-    rates = {}
     with progress("guessing grid", len(points) * len(level.tool_order)) as advance:
-        for tool in level.tool_order:
-            r = grid_rate(
-                level, tool, step=step, offset=OFFSET, executor=workers if workers > 1 else None, progress=advance
-            )
-            advance(len(points) - r.legal)
-            rates[tool] = r
-    findings = review(level, rates=rates, no_action_solves=solved, grid_step=step)
+        result = check_design(level, step=step, executor=workers if workers > 1 else None, advance=advance)
+    findings, rates, solved, baseline = result.findings, result.rates, result.no_action_solves, result.baseline
     failed = any(f.severity == "error" or strict for f in findings)
     if as_json:
-        record = {
-            "level": level.name,
-            "file": str(level_file),
-            "valid": True,
-            "no_action": {"success": solved, "time": baseline.time, "min_distance": baseline.min_distance},
-            "guessing": {
-                t: {"rate": r.rate, "successes": r.successes, "legal": r.legal, "grid": len(points)}
-                for t, r in rates.items()
-            },
-            "grid": {"step": step, "offset": OFFSET},
-            "findings": [
-                {"severity": f.severity, "code": f.code, "message": f.message, "where": list(f.where)} for f in findings
-            ],
-            "engine": engine_info(),
-        }
+        record = {"level": level.name, "file": str(level_file), **result.record(), "engine": engine_info()}
         typer.echo(json.dumps(record))
         if failed:
             raise typer.Exit(1)

@@ -365,15 +365,21 @@ def load_level(path: str | Path) -> Level:
         raise LevelError(
             f"not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start}); save the file as UTF-8", path=str(p)
         ) from None
+    return level_from_text(text, source=str(p), name=p.stem)
+
+
+def level_from_text(text: str, *, source: str | None = None, name: str | None = None) -> Level:
+    """A level from its JSON text, checked as :func:`load_level` checks a file (``source``
+    names it in errors); saved unchanged, it writes ``text`` back byte for byte."""
     try:
         parsed = json.loads(text, parse_constant=_no_constant)
     except json.JSONDecodeError as e:
-        raise LevelError(f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", path=str(p)) from None
+        raise LevelError(f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", path=source) from None
     except RecursionError:
-        raise LevelError("not a level: JSON nested too deeply", path=str(p)) from None
+        raise LevelError("not a level: JSON nested too deeply", path=source) from None
     except ValueError as e:  # NaN/Infinity, or an integer too long to read
-        raise LevelError(f"not valid JSON: {e}", path=str(p)) from None
-    level = Level.from_dict(parsed, source=str(p), name=p.stem)
+        raise LevelError(f"not valid JSON: {e}", path=source) from None
+    level = Level.from_dict(parsed, source=source, name=name)
     object.__setattr__(level, "text_format", _text_format(text))  # part of building it
     # An edit builds a new Level without it, so only the unedited level writes the file back.
     object.__setattr__(level, "_source_text", text)
