@@ -28,6 +28,8 @@ from .store import Store
 
 STATIC = Path(__file__).resolve().parent / "static"
 MAX_BODY = 64 * 1024  # bytes; an event is well under 10 KiB
+# `vtools edit` on its default port: the level editor runs beside the study, on its level folder.
+EDITOR_URL = "http://127.0.0.1:8010/"
 
 
 class BodyLimit:
@@ -70,10 +72,17 @@ class _TooLarge(Exception):
 
 
 def create_app(
-    experiment: Experiment, db_url: str, *, admin_token: str, seed: int | None = None, resim_nice: int = 0
+    experiment: Experiment,
+    db_url: str,
+    *,
+    admin_token: str,
+    seed: int | None = None,
+    resim_nice: int = 0,
+    editor_url: str = EDITOR_URL,
 ) -> FastAPI:
     """The server's app on a store at ``db_url`` (migrated on start). ``resim_nice``: lower
-    the CPU priority of the re-simulations' node worker by this much (``vtools serve``: 10)."""
+    the CPU priority of the re-simulations' node worker by this much (``vtools serve``: 10).
+    ``editor_url``: where the admin page's link to the level editor (``vtools edit``) points."""
     store = Store(db_url, experiment, seed=seed)
 
     @asynccontextmanager
@@ -221,6 +230,10 @@ def create_app(
         names = ("export", "events", "sessions", "audit") + (("participants",) if ids_shown else ())
         links = " · ".join(f'<a href="/admin/{n}.csv?token={tok}">{n}.csv</a>' for n in names)
         links += f' · <a href="/replay?token={tok}">replay</a> · <a href="/admin?token={tok}">refresh</a>'
+        links += (
+            f' · <a href="{html.escape(editor_url)}" title="vtools edit --folder LEVELS (the study\'s level folder)">'
+            "level editor</a>"
+        )
         return (
             "<!doctype html><meta charset=utf-8><meta http-equiv=refresh content=15><title>Admin</title>"
             "<style>body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}"

@@ -99,7 +99,7 @@
     } else {
       box.className = 'bad';
       const kids = [document.createTextNode(r.body.detail || 'invalid')];
-      if (r.body.object) {
+      if (r.body.object && (r.body.object in S.doc.world.objects || r.body.object in S.doc.world.blocks)) {
         const a = document.createElement('button');
         a.id = 'verdict-select';
         a.textContent = `select ${r.body.object}`;

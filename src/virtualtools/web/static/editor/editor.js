@@ -117,9 +117,9 @@ const Editor = (() => {
       selected: sel ? { obj: sel } : null,
       drawing: S.drawing,
       problem: S.problem,
-      run: window.Trial && Trial.run(),
-      ghost: window.Trial && Trial.ghost(),
-      heat: window.Trial && Trial.heat(),
+      run: typeof Trial !== 'undefined' && Trial.run(),
+      ghost: typeof Trial !== 'undefined' && Trial.ghost(),
+      heat: typeof Trial !== 'undefined' && Trial.heat(),
     });
   }
 
@@ -209,7 +209,7 @@ const Editor = (() => {
   }
 
   function down(e) {
-    if (window.Trial && Trial.active()) return Trial.click(view.toWorld(e));
+    if (typeof Trial !== 'undefined' && Trial.active()) return Trial.click(view.toWorld(e));
     const p = view.toWorld(e);
     const tol = 7 / view.scale;
     if (S.mode === 'select') {
@@ -230,7 +230,7 @@ const Editor = (() => {
   function move(e) {
     const p = view.toWorld(e);
     $('cursor').textContent = `x ${Math.round(p[0])}, y ${Math.round(p[1])}`;
-    if (window.Trial && Trial.active()) return Trial.hover(p);
+    if (typeof Trial !== 'undefined' && Trial.active()) return Trial.hover(p);
     if (!drag) {
       if (S.drawing) (S.drawing.hover = snapPt(p)), draw();
       return;

@@ -28,7 +28,11 @@ const Panels = (() => {
       return v;
     });
   }
-  const parsePieces = (text) => text.trim().split(/\n\s*\n/).map(parsePts);
+  function parsePieces(text) {
+    const pieces = text.trim().split(/\n\s*\n/).map(parsePts);
+    if (pieces.some((p) => p.length < 3)) throw new Error('every piece needs at least 3 "x, y" lines');
+    return pieces;
+  }
   const parseNum = (text) => {
     const v = Number(text);
     if (text.trim() === '' || !Number.isFinite(v)) throw new Error(`"${text}" is not a number`);
