@@ -124,7 +124,9 @@ def test_a_level_built_by_mouse_and_keyboard_is_checked_and_solved_in_python(edi
     page.close()
     saved = tmp_path / "BallLedge.json"
     assert saved.read_text(encoding="utf-8") == text  # what the page held, byte for byte
-    check = subprocess.run([sys.executable, "-m", "virtualtools.cli", "check", str(saved), "--step", "60"], capture_output=True, text=True)
+    check = subprocess.run(
+        [sys.executable, "-m", "virtualtools.cli", "check", str(saved), "--step", "60"], capture_output=True, text=True
+    )
     assert check.returncode == 0, check.stdout + check.stderr
     level = load_level(saved)
     (solution,) = level.meta["solutions"]

@@ -14,7 +14,9 @@ from ..cli_support import CliError, in_range
 
 
 def edit(
-    level: Annotated[Path | None, typer.Argument(help="a level JSON file to open (its folder is the level folder)")] = None,
+    level: Annotated[
+        Path | None, typer.Argument(help="a level JSON file to open (its folder is the level folder)")
+    ] = None,
     folder: Annotated[
         Path | None, typer.Option(help="the level folder to open and save in (default: LEVEL's folder, or .)")
     ] = None,
@@ -48,7 +50,9 @@ def edit(
         sock.bind((host, port))
     except OSError as e:
         sock.close()
-        raise CliError(f"cannot listen on {host}:{port}: {e.strerror or e} (another server there? choose --port)") from None
+        raise CliError(
+            f"cannot listen on {host}:{port}: {e.strerror or e} (another server there? choose --port)"
+        ) from None
     try:
         app = create_editor_app(root, checks=editor_checks(), start=level.name if level else None)
     except BaseException:

@@ -7,7 +7,7 @@ import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -41,7 +41,8 @@ class DesignCheck:
                 "min_distance": self.baseline.min_distance,
             },
             "guessing": {
-                t: {"rate": r.rate, "successes": r.successes, "legal": r.legal, "grid": n} for t, r in self.rates.items()
+                t: {"rate": r.rate, "successes": r.successes, "legal": r.legal, "grid": n}
+                for t, r in self.rates.items()
             },
             "grid": {"step": self.step, "offset": OFFSET},
             "findings": [

@@ -244,4 +244,3 @@ def create_editor_app(folder: str | Path, *, checks: EditorChecks | None = None,
         return PlainTextResponse("ok")
 
     return app
-

@@ -250,7 +250,6 @@ const Editor = (() => {
       const idx = M.pointRefs(o).findIndex(([a, i]) => a === drag.ref[0] && i === drag.ref[1]);
       const [arr, i] = M.pointRefs(fresh)[idx];
       arr[i] = snapPt(p);
-      drag.ref = M.pointRefs(fresh)[idx];
     } else if (drag.kind === 'corner') {
       const [ax, ay] = drag.handle.anchor;
       const [x0, y0, x1, y1] = M.bbox(drag.orig);
@@ -265,8 +264,8 @@ const Editor = (() => {
       if (S.grid) a = Math.round(a / (Math.PI / 36)) * (Math.PI / 36); // 5 degree steps
       M.rotate(fresh, a, c);
     }
-    S.doc.world[S.selected.group][S.selected.name] = fresh;
-    if (drag.kind === 'vertex') drag.ref = M.pointRefs(fresh).find(([a, i]) => a === drag.ref[0] && i === drag.ref[1]) || drag.ref;
+    // Into the live object, so the numbers the drag does not change keep their text.
+    if (!M.assignGeometry(o, fresh)) S.doc.world[S.selected.group][S.selected.name] = fresh;
     draw();
   }
 

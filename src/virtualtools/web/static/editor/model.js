@@ -278,11 +278,27 @@ const VTModel = (() => {
   }
 
   const round = (v) => Math.round(v * 100) / 100;
+  // Move every point of o by f, in place: a coordinate that does not change keeps the text it
+  // was read with (serialize), so an edit rewrites only the numbers it changes.
   function mapPoints(o, f) {
     for (const [arr, i] of pointRefs(o)) {
       const q = f(pt(arr[i]));
-      arr[i] = [round(q[0]), round(q[1])];
+      if (!Array.isArray(arr[i])) arr[i] = [0, 0];
+      for (const k of [0, 1]) if (Number(arr[i][k]) !== round(q[k])) arr[i][k] = round(q[k]);
     }
+  }
+
+  // Give ``live`` the geometry of ``fresh`` (the same object, edited), changing only what differs.
+  function assignGeometry(live, fresh) {
+    const src = pointRefs(fresh);
+    const dst = pointRefs(live);
+    if (src.length !== dst.length) return false;
+    dst.forEach(([arr, i], n) => {
+      const q = pt(src[n][0][src[n][1]]);
+      for (const k of [0, 1]) if (Number(arr[i][k]) !== q[k]) arr[i][k] = q[k];
+    });
+    if (fresh.radius !== undefined && Number(live.radius) !== Number(fresh.radius)) live.radius = fresh.radius;
+    return true;
   }
 
   function bbox(o) {
@@ -351,7 +367,7 @@ const VTModel = (() => {
 
   return {
     WORLD, TOOL_BOX, textFormat, parse, serialize, newLevel, area2, convexProblem, clockwise, selfIntersects, convexPieces,
-    pointRefs, mapPoints, bbox, rotate, scale, hits, uniqueName, rect, round, pt,
+    pointRefs, mapPoints, assignGeometry, bbox, rotate, scale, hits, uniqueName, rect, round, pt,
   };
 })();
 
