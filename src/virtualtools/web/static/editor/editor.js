@@ -114,7 +114,7 @@ const Editor = (() => {
     view.draw({
       doc: S.doc,
       grid: S.grid,
-      selected: sel ? { obj: sel } : null,
+      selected: sel && !(typeof Trial !== 'undefined' && Trial.active()) ? { obj: sel } : null,
       drawing: S.drawing,
       problem: S.problem,
       run: typeof Trial !== 'undefined' && Trial.run(),

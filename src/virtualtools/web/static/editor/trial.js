@@ -38,6 +38,7 @@ const Trial = (() => {
     document.body.classList.remove('trying');
     $('try').textContent = 'Try it';
     $('try-tools').replaceChildren();
+    $('hover').textContent = '';
     Editor.draw();
   }
 
