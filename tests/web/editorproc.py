@@ -14,8 +14,8 @@ from pgserver import free_port
 class EditorProcess:
     """``vtools edit --folder FOLDER``; ``url``; ``stop()`` ends it."""
 
-    def __init__(self, folder: Path, level: str | None = None):
-        self.folder = folder
+    def __init__(self, folder: Path, level: str | None = None, cwd: Path | None = None):
+        self.folder, self.cwd = folder, cwd
         self.level = level
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
@@ -24,7 +24,7 @@ class EditorProcess:
     def start(self, timeout: float = 60) -> EditorProcess:
         cmd = [sys.executable, "-m", "virtualtools.cli", "edit", "--folder", str(self.folder)]
         cmd += ["--port", str(self.port), "--no-open"] + ([str(self.folder / self.level)] if self.level else [])
-        self.proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=self.cwd)
         deadline = time.time() + timeout
         while time.time() < deadline:
             if self.proc.poll() is not None:

@@ -20,9 +20,13 @@ OUT = Path(__file__).resolve().parents[2] / "docs" / "img"
 def main() -> None:
     """Open a bundled level in the editor and photograph each part of it at work."""
     OUT.mkdir(parents=True, exist_ok=True)
-    folder = Path(tempfile.mkdtemp(prefix="editor-shots-"))
-    shutil.copyfile(SUITE_DIR / "Ledge.json", folder / "Ledge.json")
-    srv = EditorProcess(folder, "Ledge.json").start()
+    # The editor runs in a scratch folder on a relative level folder, so the page shows the
+    # folder as a user would type it, not this machine's temporary path.
+    base = Path(tempfile.mkdtemp(prefix="editor-shots-"))
+    folder = Path("my-study") / "levels"
+    (base / folder).mkdir(parents=True)
+    shutil.copyfile(SUITE_DIR / "Ledge.json", base / folder / "Ledge.json")
+    srv = EditorProcess(folder, "Ledge.json", cwd=base).start()
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
@@ -67,7 +71,7 @@ def main() -> None:
             browser.close()
     finally:
         srv.stop()
-        shutil.rmtree(folder, ignore_errors=True)
+        shutil.rmtree(base, ignore_errors=True)
 
 
 if __name__ == "__main__":

@@ -176,7 +176,7 @@ def create_editor_app(folder: str | Path, *, checks: EditorChecks | None = None,
     def folder_info() -> dict[str, Any]:
         """The folder's levels, the level to open first and which long checks are offered."""
         return {
-            "folder": str(root),
+            "folder": str(folder),  # as the user gave it: the page shows what they typed
             "levels": level_files(root),
             "start": Path(start).stem if start else None,
             "checks": {"review": checks.review is not None, "solvability": checks.solvability is not None},
