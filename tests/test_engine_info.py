@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from pathlib import Path
 
 import virtualtools
@@ -20,6 +21,8 @@ def test_engine_info_names_package_chipmunk_and_bundle():
     info = virtualtools.engine_info()
     assert set(info) == {"package", "chipmunk_js", "bundle_sha256"}
     assert info["package"] == virtualtools.__version__
+    declared = re.search(r'^version = "([^"]+)"', (ROOT / "pyproject.toml").read_text(), re.M).group(1)
+    assert virtualtools.__version__ == declared  # world/versions.py keeps pyproject's version
     pinned = json.loads((ROOT / "package.json").read_text())["dependencies"]["chipmunk"]
     assert info["chipmunk_js"] == pinned
     assert info["bundle_sha256"] == hashlib.sha256(bundle_path().read_bytes()).hexdigest()

@@ -53,7 +53,7 @@ COMMAND_MODULES = [
     "virtualtools.experiment.edit_command",
     "virtualtools.analysis.command",
     "virtualtools.levels.command",
-    "virtualtools.agents.command",
+    "virtualtools.experiment.agent_commands",
     "virtualtools.benchmark.command",
     "virtualtools.web.command",
 ]

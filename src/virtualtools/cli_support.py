@@ -195,3 +195,9 @@ def writable_file(path: Path, option: str = "--out") -> Path:
         raise CliError(f"{option} {path}: is a folder, expected a file name")
     writable_folder(path.parent if str(path.parent) else Path("."), option)
     return path
+
+
+def executor_arg(name: str) -> str | int:
+    """An ``--executor`` option's value as the executors take it: a number of processes as an
+    int, a name (serial, pool, ray) as given (world/executors.py checks it)."""
+    return int(name) if name.isdigit() else name

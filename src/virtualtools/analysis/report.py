@@ -12,8 +12,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from .. import engine_info
 from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT
+from ..world.versions import engine_info
 from . import figures, paper
 from .loading import Dataset, align_levels, read_people, read_runs
 from .metrics import Comparison, Score, compare

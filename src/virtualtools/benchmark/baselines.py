@@ -39,8 +39,8 @@ MAX_ATTEMPTS = 100
 
 
 def _key(level: Any, what: str) -> Path:
-    from .. import engine_version
     from ..envs.cache import cache_dir
+    from ..world.versions import engine_version
 
     name = re.sub(r"[^A-Za-z0-9_.-]", "_", level.name or "level")
     eng = hashlib.sha256(engine_version().encode()).hexdigest()[:12]

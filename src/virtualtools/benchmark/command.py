@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ..cli_support import CliError, stderr
+from ..cli_support import CliError, executor_arg, stderr
 from .setups import SETUP_NAMES, load_setups
 
 SETUP_HELP = f"The evaluation setup: one of {', '.join(SETUP_NAMES)}."
@@ -90,14 +90,13 @@ EXECUTOR_HELP = "serial, pool, a number of processes, or ray: where the simulati
 def _score(path: Path, setups, name: str, *, levels, humans=None, partial=False, trust=False, executor="serial",
            cache=True):  # fmt: skip
     """score_log with the verification's progress and summary on stderr; a refusal printed in full."""
-    from ..agents.command import _executor
     from ..world.executors import close_shared
     from .scoring import score_log
     from .verify import VerificationError
 
     try:
         result = score_log(path, setups, name, people=humans, partial=partial, levels=levels, trust_outcomes=trust,
-                           executor=_executor(executor), cache=cache)  # fmt: skip
+                           executor=executor_arg(executor), cache=cache)  # fmt: skip
     except VerificationError as e:
         typer.echo(str(e), err=True)  # in full, one mismatch per line
         raise typer.Exit(1) from None
@@ -201,7 +200,6 @@ def baseline(
     """A reference row on every fold of a setup: ``random`` prints the exact expected scores,
     ``people`` people's own; the others play, write their log (--out) and score it, verified
     with the engine."""
-    from ..agents.command import _executor
     from ..experiment.runner import AGENTS, load_config, make_agent, resolved
     from ..world.executors import close_shared
     from .agents import agent_log
@@ -225,7 +223,7 @@ def baseline(
         raise CliError(f"--config is for the agents of vtools run and module:Class, not {kind!r}")
     params = load_config(config) if config is not None else None
     chosen = _folds(folds, setups, name)
-    ex = _executor(executor)
+    ex = executor_arg(executor)
     record: dict = {"agent": kind, "config": None, "seed": seed, "runs": None}
     try:
         if kind == "random":

@@ -90,7 +90,7 @@ def score_record(
 ) -> dict[str, Any]:
     """The score file's content for ``result``; ``paths`` (placeholder -> path, e.g. ``{"$H":
     humans}``) are written as their placeholders wherever the notes name them."""
-    from .. import engine_version
+    from ..world.versions import engine_version
     from .setups import load_setups
 
     setups = load_setups()

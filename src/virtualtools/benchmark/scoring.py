@@ -27,8 +27,8 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.metrics import auccess
-from ..errors import VirtualToolsError
 from ..portable import powi, seq_sum
+from .errors import LogError
 from .setups import Setups
 
 COLUMNS = ("setup", "fold", "level", "attempt", "tool", "x", "y", "outcome", "simulations")
@@ -48,10 +48,6 @@ LABELS = {
     "r_accuracy": "r(accuracy) with people",
 }
 HUMAN_METRICS = ("total_abcs", "attempt_rmse", "accuracy_rmse", "r_attempts", "r_accuracy")
-
-
-class LogError(VirtualToolsError, ValueError):
-    """An attempt log is malformed or does not fit its setup; the message names file and row."""
 
 
 def level_metrics(solved_at: np.ndarray, sims: float = math.nan, attempts_played: int = 0) -> dict[str, float]:

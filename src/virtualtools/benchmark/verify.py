@@ -25,7 +25,7 @@ from typing import Any
 
 import pandas as pd
 
-from .scoring import LogError
+from .errors import LogError
 from .setups import Setups
 
 EXAMPLES = 5  # mismatches named in a refusal

@@ -27,6 +27,7 @@ from ..world.level import Level
 from ..world.reward import baseline_distance
 from ..world.simulate import check_many, simulate_many
 from . import levels
+from .cachedir import cache_dir
 
 FORMAT = 1
 MAX_ROUNDS = 50  # candidate rounds per tool before a tool with few legal points stops
@@ -34,22 +35,6 @@ MAX_ROUNDS = 50  # candidate rounds per tool before a tool with few legal points
 
 class CacheError(VirtualToolsError, ValueError):
     """An action cache argument or file is wrong."""
-
-
-def cache_dir(path: str | Path | None = None) -> Path:
-    """Where action caches live: ``path``, ``$VIRTUALTOOLS_CACHE_DIR``, or the user's cache dir."""
-    if path is not None:
-        return Path(path)
-    env = os.environ.get("VIRTUALTOOLS_CACHE_DIR")
-    if env:
-        return Path(env)
-    try:
-        import platformdirs
-
-        return Path(platformdirs.user_cache_dir("virtualtools"))
-    except ImportError:
-        base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-        return Path(base) / "virtualtools"
 
 
 _resolve_dir = cache_dir  # action_cache's argument of the same name shadows it
@@ -127,7 +112,7 @@ def action_cache(
     """The action cache of ``level`` (a Level, a bundled level's name or a path): read from the
     cache directory, or computed (``per_tool`` x 3 simulations; ``executor`` as
     :func:`virtualtools.simulate_many`) and written there. ``refresh`` recomputes it."""
-    from .. import engine_version
+    from ..world.versions import engine_version
 
     if isinstance(per_tool, bool) or not isinstance(per_tool, int) or per_tool < 1:
         raise CacheError(f"per_tool must be a positive integer, got {per_tool!r}")

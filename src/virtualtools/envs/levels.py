@@ -67,9 +67,9 @@ def generated(template: str, seed: int) -> Level:
     """The instance of ``template`` for ``seed``: deterministic, and costly (the paper's filter
     simulates 100+ placements per draw, 0.3 s to 10 s), so kept in memory and on disk under
     ``cache_dir()/generated``, keyed by the template's version and the engine."""
-    from .. import engine_version
     from ..levels import generators  # the generators import the level builders: only when used
-    from .cache import cache_dir
+    from ..world.versions import engine_version
+    from .cachedir import cache_dir
 
     tpl = generators.get(template)
     engine = hashlib.sha256(engine_version().encode()).hexdigest()[:12]

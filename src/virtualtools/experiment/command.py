@@ -10,11 +10,11 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .. import engine_version
 from ..cli_support import LAUNCH_SWAP_HELP, CliError, in_range, progress, writable_file
 from ..levels import SUITE_DIR
 from ..world import load_level, simulate
 from ..world.files import LAUNCH_SWAP, LAUNCH_SWAP_DEFAULT, find_level_files, release_trial
+from ..world.versions import engine_version
 
 console = Console()
 DEFAULT_LEVEL = "Bridge_A"  # a bundled level on which runs differ: some solve at once, some search

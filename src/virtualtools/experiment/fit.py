@@ -358,7 +358,8 @@ def run_search(
     resume: bool = False,
     progress: Callable[[int, int, Candidate | None], None] | None = None,
 ) -> FitResult:
-    """Run (or resume) the search until ``budget`` candidates are finished; the result."""
+    """Run (or resume) the search until ``budget`` candidates are finished; the result (its
+    records and plots are written by :func:`.fit_outputs.write_outputs`)."""
     optuna = _optuna()
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise FitError(f"the budget is a number of candidates >= 1, got {budget!r}")
@@ -393,11 +394,7 @@ def run_search(
         why = next((f" (candidate {c.number} was unplayable: {c.why})" for c in done if c.why), "")
         raise FitError(f"no candidate reached the highest fidelity: raise the budget{why}")
     config = resolved(make_agent(search.agent, search.config(best.params)))
-    result = FitResult(search.out, done, best, config)
-    from .fit_outputs import write_outputs  # the records and plots (a module of their own)
-
-    write_outputs(search, result)
-    return result
+    return FitResult(search.out, done, best, config)
 
 
 def _best(done: Sequence[Candidate]) -> Candidate | None:

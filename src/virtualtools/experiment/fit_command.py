@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from ..cli_support import LAUNCH_SWAP_HELP, CliError
+from ..cli_support import LAUNCH_SWAP_HELP, CliError, executor_arg
 from ..world.files import LAUNCH_SWAP_DEFAULT
 
 
@@ -45,9 +45,9 @@ def fit_cmd(
     levels instead (each fold fitted on the others, scored on its own levels)."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from ..agents.command import _executor
     from ..world.executors import close_shared
     from .fit import Search, check_fidelities, parse_params, run_search
+    from .fit_outputs import run_sensitivity, write_outputs
     from .runner import load_config, load_levels
 
     try:
@@ -58,7 +58,7 @@ def fit_cmd(
         raise CliError("--sensitivity-points is 0 (no sensitivity) or at least 2 values per parameter")
     base = load_config(config) if config else None
     search = Search(agent, load_levels(levels, launch_swap=launch_swap), humans, out, params=parse_params(params),
-                    fidelities=fid, eta=eta, seed=seed, base=base, executor=_executor(executor))  # fmt: skip
+                    fidelities=fid, eta=eta, seed=seed, base=base, executor=executor_arg(executor))  # fmt: skip
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[best]}"))  # fmt: skip
 
@@ -85,9 +85,8 @@ def fit_cmd(
                     bar.update(task, completed=done, best=best_text(best))
 
                 fitted = run_search(search, budget, resume=resume, progress=search_report)
+                write_outputs(search, fitted)
                 if sensitivity_points:
-                    from .fit_outputs import run_sensitivity
-
                     bars: dict[str, int] = {}
 
                     def sens_report(param, value, done, total):  # one bar per parameter, value by value

@@ -24,6 +24,7 @@ import pandas as pd
 
 from ..world import Level
 from .fit import Candidate, FitError, FitResult, Search, run_search
+from .fit_outputs import write_outputs
 from .runner import run_sweep
 
 
@@ -73,6 +74,7 @@ def cross_validate(
         sub = search.on(train, root / f"fold{f}")
         report = (lambda d, t, b, f=f: progress(f, d, t, b)) if progress else None
         result = run_search(sub, budget, resume=resume, progress=report)
+        write_outputs(sub, result)
         results.append(result)
         for level, abcs in _level_abcs(sub, sub.trial_file(result.best.number), runs).items():
             insample.setdefault(level, []).append(abcs)

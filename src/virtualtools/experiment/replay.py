@@ -13,10 +13,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from .. import engine_info
 from ..errors import LevelError
 from ..world import Level, load_level, simulate_many
 from ..world.files import LAUNCH_SWAP, find_level_files
+from ..world.versions import engine_info
 from .humans import HumanDataError, read_humans
 
 __all__ = ["LAUNCH_SWAP", "ReplayError", "ReplayResult", "read_humans", "replay_humans"]

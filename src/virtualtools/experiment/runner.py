@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .. import engine_version
 from ..agents.base import MAX_ATTEMPTS, AgentError, play, run_seed
 from ..agents.guessing import Guessing
 from ..agents.prior import ObjectPrior
@@ -36,6 +35,7 @@ from ..levels.review import GRID_STEP, play_problems
 from ..world import Level, check_many, load_level
 from ..world.executors import resolve_executor
 from ..world.files import LAUNCH_SWAP_DEFAULT, find_level_files, release_trial
+from ..world.versions import engine_version
 
 COLUMNS = ("Trial", "Idx", "AttemptNum", "TotalAttempts", "Tool", "PosX", "PosY")
 EXTRA = ("SuccessPlace", "Seed", "Simulations", "Engine")
@@ -65,7 +65,7 @@ def versions() -> dict[str, str]:
 
     import numpy
 
-    from .. import __version__
+    from ..world.versions import PACKAGE_VERSION as __version__
 
     return {
         "virtualtools": __version__,

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import engine_info
 from ..world import Level, NoiseModel
+from ..world.versions import engine_info
 from .batch import legal_mask, no_action_succeeds, simulate_batch, successes
 from .build import DegenerateLevel
 from .guessing import OFFSET, STEP, GridRate, grid, guessing_rates

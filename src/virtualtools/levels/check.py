@@ -92,8 +92,8 @@ def check(
     almost surely a mistake), then print its no-action outcome and each tool's guessing rate: the
     share of legal grid placements (every STEP px, deterministic physics) that solve it. Exits 1
     on an error, and with --strict on a warning."""
-    from .. import engine_info  # noqa: PLC0415
     from ..world import load_level  # noqa: PLC0415
+    from ..world.versions import engine_info  # noqa: PLC0415
 
     level = load_level(level_file)  # every validation error ends the command here
     points = grid(step, OFFSET)

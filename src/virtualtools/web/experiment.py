@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import engine_version
 from ..errors import VirtualToolsError
 from ..world import Level, load_level
+from ..world.versions import engine_version
 from .sanitize import safe_html
 
 HERE = Path(__file__).resolve().parent

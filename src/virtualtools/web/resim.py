@@ -21,8 +21,7 @@ from typing import Any
 
 import sqlalchemy as sa
 
-from .. import check_many, simulate_many
-from ..world import bridge
+from ..world import bridge, check_many, simulate_many
 from .models import Assignment, Placement
 
 log = logging.getLogger(__name__)

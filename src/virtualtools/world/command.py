@@ -58,7 +58,7 @@ def simulate_cmd(
         "stopped_early": out.stopped_early,
     }
     if as_json:
-        from .. import engine_info  # noqa: PLC0415
+        from .versions import engine_info  # noqa: PLC0415
 
         print(json.dumps({**record, "engine": engine_info()}))
         return

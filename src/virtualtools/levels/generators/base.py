@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from ... import engine_info
 from ...errors import VirtualToolsError
 from ...world import Level
+from ...world.versions import engine_info
 from ..batch import legal_mask, no_action_succeeds, successes
 from ..build import DegenerateLevel
 from ..tools import Tool, draw_tools

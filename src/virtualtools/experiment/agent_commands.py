@@ -1,4 +1,5 @@
-"""``vtools run`` (an agent played many times on many levels) and ``vtools guessing-stats``."""
+"""The agent commands: ``vtools run`` (an agent played many times on many levels), ``vtools guessing-stats``,
+``vtools train-dqn``, ``vtools plot-dqn`` and ``vtools explain``; here, above agents/, because they drive the runner."""
 
 from __future__ import annotations
 
@@ -9,16 +10,12 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from ..cli_support import LAUNCH_SWAP_HELP
+from ..agents.base import MAX_ATTEMPTS
+from ..cli_support import LAUNCH_SWAP_HELP, executor_arg
 from ..errors import VirtualToolsError
 from ..world.files import LAUNCH_SWAP_DEFAULT
-from .base import MAX_ATTEMPTS
 
 console = Console(stderr=True)
-
-
-def _executor(name: str):
-    return int(name) if name.isdigit() else name
 
 
 def run_cmd(
@@ -42,8 +39,8 @@ def run_cmd(
     launch_swap: Annotated[bool, typer.Option(help=LAUNCH_SWAP_HELP)] = LAUNCH_SWAP_DEFAULT,
 ) -> None:
     """Play an agent RUNS times on each level; one row per placement, whole runs flushed as they finish."""
-    from ..experiment.runner import load_config, load_levels, run_sweep
     from ..world.executors import close_shared
+    from .runner import load_config, load_levels, run_sweep
 
     try:
         params = load_config(config) if config else None
@@ -70,7 +67,7 @@ def run_cmd(
                 config=params,
                 seed=seed,
                 attempts=attempts,
-                executor=_executor(executor),
+                executor=executor_arg(executor),
                 resume=resume,
                 progress=progress,
             )
@@ -90,14 +87,14 @@ def guessing_stats_cmd(
     launch_swap: Annotated[bool, typer.Option(help=LAUNCH_SWAP_HELP)] = LAUNCH_SWAP_DEFAULT,
 ) -> None:
     """The exact guessing rate of each tool on a grid of all legal positions."""
-    from ..experiment.runner import load_levels
+    from ..agents.guessing import level_rate, tool_rates, write_guessing_stats
     from ..world.executors import close_shared
-    from .guessing import level_rate, tool_rates, write_guessing_stats
+    from .runner import load_levels
 
     try:
         rates = {}
         for trial, level in load_levels(levels, launch_swap=launch_swap):
-            rates[trial] = tool_rates(level, step=step, executor=_executor(executor))
+            rates[trial] = tool_rates(level, step=step, executor=executor_arg(executor))
             console.print(f"{trial}: p = {level_rate(rates[trial]):.4f}")
         write_guessing_stats(rates, out)
     except VirtualToolsError as e:
@@ -138,8 +135,8 @@ def train_dqn_cmd(
 ) -> None:
     """Train S3's DQN on generated levels; writes OUT, checkpoints, the logs and a Fig. 9-style plot."""
     try:
-        from . import dqn  # first: without torch this raises the error that says how to install it
-        from .dqn_train import TrainConfig, generated_levels, plot_training, train
+        from ..agents import dqn  # first: without torch this raises the error that says how to install it
+        from ..agents.dqn_train import TrainConfig, generated_levels, plot_training, train
 
         torch = dqn.torch
         torch.set_num_threads(threads)
@@ -200,8 +197,8 @@ def plot_dqn_cmd(
 ) -> None:
     """Fig. 9B: validation accuracy per template of models trained within, across and on all templates."""
     try:
-        from .dqn import load_checkpoint
-        from .dqn_train import plot_regimes
+        from ..agents.dqn import load_checkpoint
+        from ..agents.dqn_train import plot_regimes
 
         png = plot_regimes({str(p): load_checkpoint(p)[1] for p in checkpoints}, out, title)
     except VirtualToolsError as e:
@@ -223,12 +220,12 @@ def explain_cmd(
     """What SSUP thought in one run (Figs. 3-4): for each placement, the proposals it imagined with
     their rewards, its policy per tool before and after the update, the counterfactuals, and the
     placement taken. The run is the one vtools run --seed SEED writes as Idx RUN."""
+    from ..agents.explain import animate_explanation, draw_explanation, explain
+    from ..agents.ssup import VARIANTS, SSUPConfig
     from ..cli_support import writable_file
-    from ..experiment.runner import check_playable, load_config
     from ..world import load_level
     from ..world.files import release_trial
-    from .explain import animate_explanation, draw_explanation, explain
-    from .ssup import VARIANTS, SSUPConfig
+    from .runner import check_playable, load_config
 
     if agent not in VARIANTS:
         raise typer.BadParameter(f"explain plays SSUP and its ablations: {sorted(VARIANTS)}", param_hint="--agent")
