@@ -1,0 +1,1480 @@
+//! The stepping of chipmunk-js 6.1.1 (Scott Lembcke's Chipmunk, ported to JavaScript by Joseph
+//! Gentle; MIT licence, see NOTICE) as the Virtual Tools JS core runs it, written anew in Rust
+//! from chipmunk-js's `cp.js`: bodies, circle and polygon shapes, the bounding-box trees (the
+//! dynamic tree, the static tree and their pair lists), arbiters with persistent contacts, and
+//! the sequential-impulse solver.
+//!
+//! Bit-identity with the JS core is the whole point, so this follows `cp.js` operation by
+//! operation: the same expressions in the same order (f64 arithmetic in Rust never fuses into a
+//! multiply-add), chipmunk-js's `min`/`max` ternaries (not `f64::min`, which treats signed
+//! zeros and NaN differently), the same traversal orders in the trees, and the game's engine
+//! patches where they matter for order (the leaves are visited in ascending shape id, as the
+//! patched leaf list and the original `for-in` over integer keys both do). The arbiter cache's
+//! iteration order does not reach the physics (it only decides the order of separate
+//! callbacks, and the default ones do nothing), so it is a hash map here.
+//!
+//! Not ported (not reached by the stepping of the levels this serves): segment shapes'
+//! collisions, constraints, sleeping and the contact graph (the JS core never enables
+//! sleeping; the graph only threads arbiters for `eachArbiter`), queries, collision handlers
+//! other than the default one (the game's rules add goal handlers on sensors only, and sensors
+//! never touch the solver).
+
+use crate::trig;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+pub const NIL: u32 = u32::MAX;
+
+// chipmunk-js's min/max outside Firefox (and everywhere with the core's patch).
+#[inline(always)]
+pub fn mn(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+#[inline(always)]
+pub fn mx(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+#[inline(always)]
+fn clamp(f: f64, lo: f64, hi: f64) -> f64 {
+    mn(mx(f, lo), hi)
+}
+
+// The core's patched hashPair: lo * 2^21 + hi, equal exactly when chipmunk's "lo hi" strings are.
+#[inline(always)]
+fn hash_pair(a: u64, b: u64) -> u64 {
+    if a < b {
+        a * 2097152 + b
+    } else {
+        b * 2097152 + a
+    }
+}
+
+#[derive(Default)]
+pub struct IdHasher(u64);
+impl Hasher for IdHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, _: &[u8]) {
+        unreachable!()
+    }
+    fn write_u64(&mut self, n: u64) {
+        self.0 = n.wrapping_mul(0x9E3779B97F4A7C15);
+    }
+}
+type IdMap<V> = HashMap<u64, V, BuildHasherDefault<IdHasher>>;
+
+#[derive(Clone, Debug)]
+pub struct Body {
+    pub px: f64,
+    pub py: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub fx: f64,
+    pub fy: f64,
+    pub a: f64,
+    pub w: f64,
+    pub t: f64,
+    pub rotx: f64,
+    pub roty: f64,
+    pub m: f64,
+    pub m_inv: f64,
+    pub i: f64,
+    pub i_inv: f64,
+    pub v_limit: f64,
+    pub w_limit: f64,
+    pub v_biasx: f64,
+    pub v_biasy: f64,
+    pub w_bias: f64,
+    pub is_static: bool,
+}
+
+impl Body {
+    pub fn new(m: f64, i: f64) -> Body {
+        let mut b = Body {
+            px: 0.0,
+            py: 0.0,
+            vx: 0.0,
+            vy: 0.0,
+            fx: 0.0,
+            fy: 0.0,
+            a: 0.0,
+            w: 0.0,
+            t: 0.0,
+            rotx: 0.0,
+            roty: 0.0,
+            m,
+            m_inv: 1.0 / m,
+            i,
+            i_inv: 1.0 / i,
+            v_limit: f64::INFINITY,
+            w_limit: f64::INFINITY,
+            v_biasx: 0.0,
+            v_biasy: 0.0,
+            w_bias: 0.0,
+            is_static: false,
+        };
+        b.set_angle(0.0);
+        b
+    }
+
+    fn set_angle(&mut self, angle: f64) {
+        self.a = angle;
+        self.rotx = trig::cos(angle);
+        self.roty = trig::sin(angle);
+    }
+
+    fn position_func(&mut self, dt: f64) {
+        self.px += (self.vx + self.v_biasx) * dt;
+        self.py += (self.vy + self.v_biasy) * dt;
+        self.set_angle(self.a + (self.w + self.w_bias) * dt);
+        self.v_biasx = 0.0;
+        self.v_biasy = 0.0;
+        self.w_bias = 0.0;
+    }
+
+    fn velocity_func(&mut self, gx: f64, gy: f64, damping: f64, dt: f64) {
+        let vx = self.vx * damping + (gx + self.fx * self.m_inv) * dt;
+        let vy = self.vy * damping + (gy + self.fy * self.m_inv) * dt;
+        let v_limit = self.v_limit;
+        let lensq = vx * vx + vy * vy;
+        let scale = if lensq > v_limit * v_limit { v_limit / lensq.sqrt() } else { 1.0 };
+        self.vx = vx * scale;
+        self.vy = vy * scale;
+        let w_limit = self.w_limit;
+        self.w = clamp(self.w * damping + self.t * self.i_inv * dt, -w_limit, w_limit);
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Plane {
+    pub nx: f64,
+    pub ny: f64,
+    pub d: f64,
+}
+
+#[derive(Clone, Debug)]
+pub enum Geom {
+    Circle { cx: f64, cy: f64, r: f64, tcx: f64, tcy: f64 },
+    Poly { verts: Vec<f64>, tverts: Vec<f64>, planes: Vec<Plane>, tplanes: Vec<Plane> },
+}
+
+#[derive(Clone, Debug)]
+pub struct Shape {
+    pub body: usize,
+    pub hashid: u64,
+    pub sensor: bool,
+    pub e: f64,
+    pub u: f64,
+    pub collision_type: u32,
+    pub bb_l: f64,
+    pub bb_b: f64,
+    pub bb_r: f64,
+    pub bb_t: f64,
+    pub geom: Geom,
+    /// 0 circle, 2 poly (chipmunk's collisionCode)
+    pub code: u8,
+}
+
+impl Shape {
+    pub fn circle(body: usize, radius: f64, ox: f64, oy: f64) -> Shape {
+        Shape {
+            body,
+            hashid: 0,
+            sensor: false,
+            e: 0.0,
+            u: 0.0,
+            collision_type: 0,
+            bb_l: 0.0,
+            bb_b: 0.0,
+            bb_r: 0.0,
+            bb_t: 0.0,
+            geom: Geom::Circle { cx: ox, cy: oy, r: radius, tcx: ox, tcy: oy },
+            code: 0,
+        }
+    }
+
+    /// PolyShape(body, verts, offset): chipmunk-js's setVerts (no hull: the winding must already
+    /// be clockwise and convex, as chipmunk-js asserts).
+    pub fn poly(body: usize, verts: &[f64], ox: f64, oy: f64) -> Shape {
+        let len = verts.len();
+        assert!(len >= 4 && len % 2 == 0, "polygons need at least two vertices");
+        assert!(poly_validate(verts), "Polygon is concave or has a reversed winding");
+        let mut v = vec![0.0; len];
+        let mut planes = Vec::with_capacity(len / 2);
+        let mut i = 0;
+        while i < len {
+            let ax = verts[i] + ox;
+            let ay = verts[i + 1] + oy;
+            let bx = verts[(i + 2) % len] + ox;
+            let by = verts[(i + 3) % len] + oy;
+            // vnormalize(vperp(b - a)): a multiply by the reciprocal length
+            let px = -(by - ay);
+            let py = bx - ax;
+            let inv = 1.0 / (px * px + py * py).sqrt();
+            let nx = px * inv;
+            let ny = py * inv;
+            v[i] = ax;
+            v[i + 1] = ay;
+            planes.push(Plane { nx, ny, d: nx * ax + ny * ay });
+            i += 2;
+        }
+        let n = planes.len();
+        Shape {
+            body,
+            hashid: 0,
+            sensor: false,
+            e: 0.0,
+            u: 0.0,
+            collision_type: 0,
+            bb_l: 0.0,
+            bb_b: 0.0,
+            bb_r: 0.0,
+            bb_t: 0.0,
+            geom: Geom::Poly {
+                verts: v,
+                tverts: vec![0.0; len],
+                planes,
+                tplanes: vec![Plane { nx: 0.0, ny: 0.0, d: 0.0 }; n],
+            },
+            code: 2,
+        }
+    }
+
+    fn update(&mut self, px: f64, py: f64, rotx: f64, roty: f64) {
+        match &mut self.geom {
+            Geom::Circle { cx, cy, r, tcx, tcy } => {
+                // vrotate(c, rot).add(p)
+                let x = *cx * rotx - *cy * roty + px;
+                let y = *cx * roty + *cy * rotx + py;
+                *tcx = x;
+                *tcy = y;
+                self.bb_l = x - *r;
+                self.bb_b = y - *r;
+                self.bb_r = x + *r;
+                self.bb_t = y + *r;
+            }
+            Geom::Poly { verts, tverts, planes, tplanes } => {
+                // transformAxes
+                for (src, dst) in planes.iter().zip(tplanes.iter_mut()) {
+                    let nx = src.nx * rotx - src.ny * roty;
+                    let ny = src.nx * roty + src.ny * rotx;
+                    dst.nx = nx;
+                    dst.ny = ny;
+                    dst.d = px * nx + py * ny + src.d;
+                }
+                // transformVerts
+                let mut l = f64::INFINITY;
+                let mut r = f64::NEG_INFINITY;
+                let mut b = f64::INFINITY;
+                let mut t = f64::NEG_INFINITY;
+                let mut i = 0;
+                while i < verts.len() {
+                    let x = verts[i];
+                    let y = verts[i + 1];
+                    let vx = px + x * rotx - y * roty;
+                    let vy = py + x * roty + y * rotx;
+                    tverts[i] = vx;
+                    tverts[i + 1] = vy;
+                    l = mn(l, vx);
+                    r = mx(r, vx);
+                    b = mn(b, vy);
+                    t = mx(t, vy);
+                    i += 2;
+                }
+                self.bb_l = l;
+                self.bb_b = b;
+                self.bb_r = r;
+                self.bb_t = t;
+            }
+        }
+    }
+}
+
+fn poly_validate(verts: &[f64]) -> bool {
+    let len = verts.len();
+    let mut i = 0;
+    while i < len {
+        let ax = verts[i];
+        let ay = verts[i + 1];
+        let bx = verts[(i + 2) % len];
+        let by = verts[(i + 3) % len];
+        let cx = verts[(i + 4) % len];
+        let cy = verts[(i + 5) % len];
+        if (bx - ax) * (cy - by) - (by - ay) * (cx - bx) > 0.0 {
+            return false;
+        }
+        i += 2;
+    }
+    true
+}
+
+// ---- mass and area helpers (cp.momentFor*, cp.areaFor*, cp.centroidForPoly) ----
+
+pub fn moment_for_circle(m: f64, r1: f64, r2: f64, ox: f64, oy: f64) -> f64 {
+    m * (0.5 * (r1 * r1 + r2 * r2) + (ox * ox + oy * oy))
+}
+
+pub fn moment_for_segment(m: f64, ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
+    let ox = (ax + bx) * 0.5;
+    let oy = (ay + by) * 0.5;
+    let dx = bx - ax;
+    let dy = by - ay;
+    m * ((dx * dx + dy * dy) / 12.0 + (ox * ox + oy * oy))
+}
+
+pub fn area_for_segment(ax: f64, ay: f64, bx: f64, by: f64, r: f64) -> f64 {
+    let dx = ax - bx;
+    let dy = ay - by;
+    r * (std::f64::consts::PI * r + 2.0 * (dx * dx + dy * dy).sqrt())
+}
+
+pub fn moment_for_poly(m: f64, verts: &[f64], ox: f64, oy: f64) -> f64 {
+    let mut sum1 = 0.0;
+    let mut sum2 = 0.0;
+    let len = verts.len();
+    let mut i = 0;
+    while i < len {
+        let v1x = verts[i] + ox;
+        let v1y = verts[i + 1] + oy;
+        let v2x = verts[(i + 2) % len] + ox;
+        let v2y = verts[(i + 3) % len] + oy;
+        let a = v2x * v1y - v2y * v1x;
+        let b = (v1x * v1x + v1y * v1y) + (v1x * v2x + v1y * v2y) + (v2x * v2x + v2y * v2y);
+        sum1 += a * b;
+        sum2 += a;
+        i += 2;
+    }
+    (m * sum1) / (6.0 * sum2)
+}
+
+pub fn area_for_poly(verts: &[f64]) -> f64 {
+    let mut area = 0.0;
+    let len = verts.len();
+    let mut i = 0;
+    while i < len {
+        area += verts[i] * verts[(i + 3) % len] - verts[i + 1] * verts[(i + 2) % len];
+        i += 2;
+    }
+    -area / 2.0
+}
+
+pub fn centroid_for_poly(verts: &[f64]) -> (f64, f64) {
+    let mut sum = 0.0;
+    let mut sx = 0.0;
+    let mut sy = 0.0;
+    let len = verts.len();
+    let mut i = 0;
+    while i < len {
+        let v1x = verts[i];
+        let v1y = verts[i + 1];
+        let v2x = verts[(i + 2) % len];
+        let v2y = verts[(i + 3) % len];
+        let cross = v1x * v2y - v1y * v2x;
+        sum += cross;
+        sx += (v1x + v2x) * cross;
+        sy += (v1y + v2y) * cross;
+        i += 2;
+    }
+    let s = 1.0 / (3.0 * sum);
+    (sx * s, sy * s)
+}
+
+// ---- contacts and arbiters ----
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Contact {
+    px: f64,
+    py: f64,
+    nx: f64,
+    ny: f64,
+    dist: f64,
+    r1x: f64,
+    r1y: f64,
+    r2x: f64,
+    r2y: f64,
+    n_mass: f64,
+    t_mass: f64,
+    bounce: f64,
+    bias: f64,
+    jn_acc: f64,
+    jt_acc: f64,
+    j_bias: f64,
+    hash: u64,
+}
+
+impl Contact {
+    #[inline]
+    fn new(px: f64, py: f64, nx: f64, ny: f64, dist: f64, hash: u64) -> Contact {
+        Contact { px, py, nx, ny, dist, hash, ..Default::default() }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum ArbState {
+    FirstColl,
+    Normal,
+    Ignore,
+    Cached,
+}
+
+struct Arbiter {
+    e: f64,
+    u: f64,
+    surface_vrx: f64,
+    surface_vry: f64,
+    a: usize,
+    b: usize,
+    body_a: usize,
+    body_b: usize,
+    contacts: Vec<Contact>,
+    has_contacts: bool,
+    stamp: u64,
+    state: ArbState,
+}
+
+// ---- the bounding-box tree ----
+
+#[derive(Clone, Debug)]
+struct TNode {
+    l: f64,
+    b: f64,
+    r: f64,
+    t: f64,
+    parent: u32,
+    ca: u32,
+    cb: u32,
+    is_leaf: bool,
+    // leaves only
+    obj: u32,
+    stamp: u64,
+    pairs: u32,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Pair {
+    prev_a: u32,
+    leaf_a: u32,
+    next_a: u32,
+    prev_b: u32,
+    leaf_b: u32,
+    next_b: u32,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum TreeId {
+    Static,
+    Dynamic,
+}
+
+struct Tree {
+    root: u32,
+    stamp: u64,
+    pooled_nodes: u32,
+    /// the leaves in ascending shape id (the core's leaf list; `for-in`'s order)
+    leaves: Vec<u32>,
+}
+
+pub struct Space {
+    pub bodies: Vec<Body>,
+    /// dynamic bodies in addBody order (indices into `bodies`; 0 is the static body)
+    pub active: Vec<usize>,
+    pub shapes: Vec<Shape>,
+    pub gravity: (f64, f64),
+    pub iterations: usize,
+    stamp: u64,
+    curr_dt: f64,
+    collision_slop: f64,
+    collision_bias: f64,
+    collision_persistence: u64,
+    damping: f64,
+    shape_id_counter: u64,
+    nodes: Vec<TNode>,
+    pairs: Vec<Pair>,
+    pooled_pairs: u32,
+    stat: Tree,
+    dynm: Tree,
+    arbs: Vec<Arbiter>,
+    free_arbs: Vec<usize>,
+    cached: IdMap<usize>,
+    arbiters: Vec<usize>,
+    scratch: Vec<Contact>,
+    pow_cache: Option<(u64, f64)>,
+}
+
+pub const STATIC_BODY: usize = 0;
+
+impl Default for Space {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Space {
+    pub fn new() -> Space {
+        let mut sb = Body::new(f64::INFINITY, f64::INFINITY);
+        sb.is_static = true;
+        Space {
+            bodies: vec![sb],
+            active: Vec::new(),
+            shapes: Vec::new(),
+            gravity: (0.0, 0.0),
+            iterations: 10,
+            stamp: 0,
+            curr_dt: 0.0,
+            collision_slop: 0.1,
+            collision_bias: (1.0f64 - 0.1).powf(60.0),
+            collision_persistence: 3,
+            damping: 1.0,
+            shape_id_counter: 0,
+            nodes: Vec::new(),
+            pairs: Vec::new(),
+            pooled_pairs: NIL,
+            stat: Tree { root: NIL, stamp: 0, pooled_nodes: NIL, leaves: Vec::new() },
+            dynm: Tree { root: NIL, stamp: 0, pooled_nodes: NIL, leaves: Vec::new() },
+            arbs: Vec::new(),
+            free_arbs: Vec::new(),
+            cached: IdMap::default(),
+            arbiters: Vec::new(),
+            scratch: Vec::new(),
+            pow_cache: None,
+        }
+    }
+
+    /// `new cp.Shape(...)` takes the next id (the core resets the counter for every space).
+    pub fn take_id(&mut self, shape: &mut Shape) {
+        shape.hashid = self.shape_id_counter;
+        self.shape_id_counter += 1;
+    }
+
+    pub fn new_body(&mut self, m: f64, i: f64) -> usize {
+        self.bodies.push(Body::new(m, i));
+        self.bodies.len() - 1
+    }
+
+    pub fn add_body(&mut self, body: usize) {
+        self.active.push(body);
+    }
+
+    pub fn add_shape(&mut self, shape: Shape) -> usize {
+        let idx = self.shapes.len();
+        let body = &self.bodies[shape.body];
+        let (px, py, rx, ry, is_static) = (body.px, body.py, body.rotx, body.roty, body.is_static);
+        self.shapes.push(shape);
+        self.shapes[idx].update(px, py, rx, ry);
+        let tree = if is_static { TreeId::Static } else { TreeId::Dynamic };
+        self.insert(tree, idx as u32);
+        idx
+    }
+
+    fn tree(&mut self, t: TreeId) -> &mut Tree {
+        match t {
+            TreeId::Static => &mut self.stat,
+            TreeId::Dynamic => &mut self.dynm,
+        }
+    }
+
+    // ---- tree stamps: the static tree reads the dynamic tree's stamp when it is non-zero ----
+    fn get_stamp(&self, t: TreeId) -> u64 {
+        match t {
+            TreeId::Dynamic => self.dynm.stamp,
+            TreeId::Static => {
+                if self.dynm.stamp != 0 {
+                    self.dynm.stamp
+                } else {
+                    self.stat.stamp
+                }
+            }
+        }
+    }
+
+    fn increment_stamp(&mut self, t: TreeId) {
+        match t {
+            TreeId::Dynamic => self.dynm.stamp += 1,
+            TreeId::Static => {
+                if self.dynm.stamp != 0 {
+                    self.dynm.stamp += 1
+                } else {
+                    self.stat.stamp += 1
+                }
+            }
+        }
+    }
+
+    // ---- nodes and pairs (pooled LIFO, as chipmunk-js pools them) ----
+    fn make_node(&mut self, t: TreeId, a: u32, b: u32) -> u32 {
+        let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        let node = TNode {
+            l: mn(na.l, nb.l),
+            b: mn(na.b, nb.b),
+            r: mx(na.r, nb.r),
+            t: mx(na.t, nb.t),
+            parent: NIL,
+            ca: a,
+            cb: b,
+            is_leaf: false,
+            obj: NIL,
+            stamp: 0,
+            pairs: NIL,
+        };
+        let pooled = self.tree(t).pooled_nodes;
+        let idx = if pooled != NIL {
+            self.tree(t).pooled_nodes = self.nodes[pooled as usize].parent;
+            self.nodes[pooled as usize] = node;
+            pooled
+        } else {
+            self.nodes.push(node);
+            (self.nodes.len() - 1) as u32
+        };
+        self.nodes[a as usize].parent = idx;
+        self.nodes[b as usize].parent = idx;
+        idx
+    }
+
+    fn recycle_node(&mut self, t: TreeId, n: u32) {
+        if self.nodes[n as usize].is_leaf {
+            return; // chipmunk-js does not recycle leaves
+        }
+        let head = self.tree(t).pooled_nodes;
+        self.nodes[n as usize].parent = head;
+        self.tree(t).pooled_nodes = n;
+    }
+
+    fn make_pair(&mut self, leaf_a: u32, next_a: u32, leaf_b: u32, next_b: u32) -> u32 {
+        let p = Pair { prev_a: NIL, leaf_a, next_a, prev_b: NIL, leaf_b, next_b };
+        let pooled = self.pooled_pairs;
+        if pooled != NIL {
+            self.pooled_pairs = self.pairs[pooled as usize].prev_a;
+            self.pairs[pooled as usize] = p;
+            pooled
+        } else {
+            self.pairs.push(p);
+            (self.pairs.len() - 1) as u32
+        }
+    }
+
+    fn recycle_pair(&mut self, p: u32) {
+        self.pairs[p as usize].prev_a = self.pooled_pairs;
+        self.pooled_pairs = p;
+    }
+
+    fn unlink_thread(&mut self, prev: u32, leaf: u32, next: u32) {
+        if next != NIL {
+            let n = &mut self.pairs[next as usize];
+            if n.leaf_a == leaf {
+                n.prev_a = prev;
+            } else {
+                n.prev_b = prev;
+            }
+        }
+        if prev != NIL {
+            let p = &mut self.pairs[prev as usize];
+            if p.leaf_a == leaf {
+                p.next_a = next;
+            } else {
+                p.next_b = next;
+            }
+        } else {
+            self.nodes[leaf as usize].pairs = next;
+        }
+    }
+
+    fn clear_pairs(&mut self, leaf: u32) {
+        let mut pair = self.nodes[leaf as usize].pairs;
+        self.nodes[leaf as usize].pairs = NIL;
+        while pair != NIL {
+            let p = self.pairs[pair as usize];
+            let next;
+            if p.leaf_a == leaf {
+                next = p.next_a;
+                self.unlink_thread(p.prev_b, p.leaf_b, p.next_b);
+            } else {
+                next = p.next_b;
+                self.unlink_thread(p.prev_a, p.leaf_a, p.next_a);
+            }
+            self.recycle_pair(pair);
+            pair = next;
+        }
+    }
+
+    fn pair_insert(&mut self, a: u32, b: u32) {
+        let next_a = self.nodes[a as usize].pairs;
+        let next_b = self.nodes[b as usize].pairs;
+        let pair = self.make_pair(a, next_a, b, next_b);
+        self.nodes[a as usize].pairs = pair;
+        self.nodes[b as usize].pairs = pair;
+        if next_a != NIL {
+            let n = &mut self.pairs[next_a as usize];
+            if n.leaf_a == a {
+                n.prev_a = pair;
+            } else {
+                n.prev_b = pair;
+            }
+        }
+        if next_b != NIL {
+            let n = &mut self.pairs[next_b as usize];
+            if n.leaf_a == b {
+                n.prev_a = pair;
+            } else {
+                n.prev_b = pair;
+            }
+        }
+    }
+
+    // ---- subtrees ----
+    fn bb_area(&self, n: u32) -> f64 {
+        let n = &self.nodes[n as usize];
+        (n.r - n.l) * (n.t - n.b)
+    }
+
+    fn merged_area(&self, a: u32, b: u32) -> f64 {
+        let (a, b) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        (mx(a.r, b.r) - mn(a.l, b.l)) * (mx(a.t, b.t) - mn(a.b, b.b))
+    }
+
+    fn proximity(&self, a: u32, b: u32) -> f64 {
+        let (a, b) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        (a.l + a.r - b.l - b.r).abs() + (a.b + a.t - b.b - b.t).abs()
+    }
+
+    fn subtree_insert(&mut self, t: TreeId, subtree: u32, leaf: u32) -> u32 {
+        if subtree == NIL {
+            return leaf;
+        }
+        if self.nodes[subtree as usize].is_leaf {
+            return self.make_node(t, leaf, subtree);
+        }
+        let (sa, sb) = (self.nodes[subtree as usize].ca, self.nodes[subtree as usize].cb);
+        let mut cost_a = self.bb_area(sb) + self.merged_area(sa, leaf);
+        let mut cost_b = self.bb_area(sa) + self.merged_area(sb, leaf);
+        if cost_a == cost_b {
+            cost_a = self.proximity(sa, leaf);
+            cost_b = self.proximity(sb, leaf);
+        }
+        if cost_b < cost_a {
+            let nb = self.subtree_insert(t, sb, leaf);
+            self.nodes[subtree as usize].cb = nb;
+            self.nodes[nb as usize].parent = subtree;
+        } else {
+            let na = self.subtree_insert(t, sa, leaf);
+            self.nodes[subtree as usize].ca = na;
+            self.nodes[na as usize].parent = subtree;
+        }
+        let (ll, lb, lr, lt) = {
+            let l = &self.nodes[leaf as usize];
+            (l.l, l.b, l.r, l.t)
+        };
+        let s = &mut self.nodes[subtree as usize];
+        s.l = mn(s.l, ll);
+        s.b = mn(s.b, lb);
+        s.r = mx(s.r, lr);
+        s.t = mx(s.t, lt);
+        subtree
+    }
+
+    fn other_child(&self, node: u32, child: u32) -> u32 {
+        let n = &self.nodes[node as usize];
+        if n.ca == child {
+            n.cb
+        } else {
+            n.ca
+        }
+    }
+
+    fn replace_child(&mut self, t: TreeId, node: u32, child: u32, value: u32) {
+        if self.nodes[node as usize].ca == child {
+            let old = self.nodes[node as usize].ca;
+            self.recycle_node(t, old);
+            self.nodes[node as usize].ca = value;
+        } else {
+            let old = self.nodes[node as usize].cb;
+            self.recycle_node(t, old);
+            self.nodes[node as usize].cb = value;
+        }
+        self.nodes[value as usize].parent = node;
+        let mut n = node;
+        while n != NIL {
+            let (a, b) = (self.nodes[n as usize].ca, self.nodes[n as usize].cb);
+            let (a, b) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+            let (l, bo, r, tp) = (mn(a.l, b.l), mn(a.b, b.b), mx(a.r, b.r), mx(a.t, b.t));
+            let nn = &mut self.nodes[n as usize];
+            nn.l = l;
+            nn.b = bo;
+            nn.r = r;
+            nn.t = tp;
+            n = nn.parent;
+        }
+    }
+
+    fn subtree_remove(&mut self, t: TreeId, subtree: u32, leaf: u32) -> u32 {
+        if leaf == subtree {
+            return NIL;
+        }
+        let parent = self.nodes[leaf as usize].parent;
+        if parent == subtree {
+            let other = self.other_child(subtree, leaf);
+            self.nodes[other as usize].parent = self.nodes[subtree as usize].parent;
+            self.recycle_node(t, subtree);
+            other
+        } else {
+            let pp = self.nodes[parent as usize].parent;
+            let other = self.other_child(parent, leaf);
+            self.replace_child(t, pp, parent, other);
+            subtree
+        }
+    }
+
+    #[inline]
+    fn intersects(&self, a: u32, b: u32) -> bool {
+        let (a, b) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        a.l <= b.r && b.l <= a.r && a.b <= b.t && b.b <= a.t
+    }
+
+    /// markLeafQuery on `node` (of either tree) for `leaf`; `func` collides the shapes.
+    fn mark_leaf_query(&mut self, node: u32, leaf: u32, left: bool, func: bool) {
+        if !self.intersects(leaf, node) {
+            return;
+        }
+        if self.nodes[node as usize].is_leaf {
+            if left {
+                self.pair_insert(leaf, node);
+            } else {
+                if self.nodes[node as usize].stamp < self.nodes[leaf as usize].stamp {
+                    self.pair_insert(node, leaf);
+                }
+                if func {
+                    let (a, b) = (self.nodes[leaf as usize].obj, self.nodes[node as usize].obj);
+                    self.collide(a as usize, b as usize);
+                }
+            }
+        } else {
+            let (a, b) = (self.nodes[node as usize].ca, self.nodes[node as usize].cb);
+            self.mark_leaf_query(a, leaf, left, func);
+            self.mark_leaf_query(b, leaf, left, func);
+        }
+    }
+
+    /// markSubtree of the dynamic tree (`tree` is always the dynamic tree here).
+    fn mark_subtree(&mut self, node: u32, static_root: u32, func: bool) {
+        if !self.nodes[node as usize].is_leaf {
+            let (a, b) = (self.nodes[node as usize].ca, self.nodes[node as usize].cb);
+            self.mark_subtree(a, static_root, func);
+            self.mark_subtree(b, static_root, func);
+            return;
+        }
+        let leaf = node;
+        if self.nodes[leaf as usize].stamp == self.get_stamp(TreeId::Dynamic) {
+            if static_root != NIL {
+                self.mark_leaf_query(static_root, leaf, false, func);
+            }
+            let mut n = leaf;
+            loop {
+                let parent = self.nodes[n as usize].parent;
+                if parent == NIL {
+                    break;
+                }
+                if n == self.nodes[parent as usize].ca {
+                    let other = self.nodes[parent as usize].cb;
+                    self.mark_leaf_query(other, leaf, true, func);
+                } else {
+                    let other = self.nodes[parent as usize].ca;
+                    self.mark_leaf_query(other, leaf, false, func);
+                }
+                n = parent;
+            }
+        } else {
+            let mut pair = self.nodes[leaf as usize].pairs;
+            while pair != NIL {
+                let p = self.pairs[pair as usize];
+                if leaf == p.leaf_b {
+                    if func {
+                        let (a, b) = (self.nodes[p.leaf_a as usize].obj, self.nodes[leaf as usize].obj);
+                        self.collide(a as usize, b as usize);
+                    }
+                    // the callback never touches the pair lists
+                    pair = self.pairs[pair as usize].next_b;
+                } else {
+                    pair = p.next_a;
+                }
+            }
+        }
+    }
+
+    fn leaf_bb_from_shape(&mut self, leaf: u32) {
+        let s = &self.shapes[self.nodes[leaf as usize].obj as usize];
+        let (l, b, r, t) = (s.bb_l, s.bb_b, s.bb_r, s.bb_t);
+        let n = &mut self.nodes[leaf as usize];
+        n.l = l;
+        n.b = b;
+        n.r = r;
+        n.t = t;
+    }
+
+    fn insert(&mut self, t: TreeId, obj: u32) {
+        let leaf = TNode {
+            l: 0.0,
+            b: 0.0,
+            r: 0.0,
+            t: 0.0,
+            parent: NIL,
+            ca: NIL,
+            cb: NIL,
+            is_leaf: true,
+            obj,
+            stamp: 1,
+            pairs: NIL,
+        };
+        self.nodes.push(leaf);
+        let leaf = (self.nodes.len() - 1) as u32;
+        self.leaf_bb_from_shape(leaf);
+        // shapes are added in ascending id, so pushing keeps the list sorted
+        self.tree(t).leaves.push(leaf);
+        let root = self.tree(t).root;
+        let root = self.subtree_insert(t, root, leaf);
+        self.tree(t).root = root;
+        self.nodes[leaf as usize].stamp = self.get_stamp(t);
+        // addPairs
+        match t {
+            TreeId::Static => {
+                let droot = self.dynm.root;
+                if droot != NIL {
+                    self.mark_leaf_query(droot, leaf, true, false);
+                }
+            }
+            TreeId::Dynamic => {
+                let sroot = self.stat.root;
+                self.mark_subtree(leaf, sroot, false);
+            }
+        }
+        self.increment_stamp(t);
+    }
+
+    fn leaf_update(&mut self, leaf: u32) {
+        let root = self.dynm.root;
+        let contains = {
+            let n = &self.nodes[leaf as usize];
+            let s = &self.shapes[n.obj as usize];
+            n.l <= s.bb_l && n.r >= s.bb_r && n.b <= s.bb_b && n.t >= s.bb_t
+        };
+        if !contains {
+            self.leaf_bb_from_shape(leaf);
+            let root = self.subtree_remove(TreeId::Dynamic, root, leaf);
+            let root = self.subtree_insert(TreeId::Dynamic, root, leaf);
+            self.dynm.root = root;
+            self.clear_pairs(leaf);
+            self.nodes[leaf as usize].stamp = self.get_stamp(TreeId::Dynamic);
+        }
+    }
+
+    fn reindex_query(&mut self) {
+        if self.dynm.root == NIL {
+            return;
+        }
+        for k in 0..self.dynm.leaves.len() {
+            let leaf = self.dynm.leaves[k];
+            self.leaf_update(leaf);
+        }
+        let sroot = self.stat.root;
+        let root = self.dynm.root;
+        self.mark_subtree(root, sroot, true);
+        // (with a static tree but no static root chipmunk-js would collideStatic: never here)
+        assert!(sroot != NIL, "a level without static shapes is not ported");
+        self.increment_stamp(TreeId::Dynamic);
+    }
+
+    // ---- narrow phase ----
+    fn collide(&mut self, a: usize, b: usize) {
+        {
+            let (sa, sb) = (&self.shapes[a], &self.shapes[b]);
+            if !(sa.bb_l <= sb.bb_r && sb.bb_l <= sa.bb_r && sa.bb_b <= sb.bb_t && sb.bb_b <= sa.bb_t)
+                || sa.body == sb.body
+            {
+                return;
+            }
+            // the default handler: sensors never collide
+            if sa.sensor || sb.sensor {
+                return;
+            }
+        }
+        let (a, b) = if self.shapes[a].code > self.shapes[b].code { (b, a) } else { (a, b) };
+        let mut contacts = std::mem::take(&mut self.scratch);
+        contacts.clear();
+        collide_shapes(&self.shapes[a], &self.shapes[b], &mut contacts);
+        if contacts.is_empty() {
+            self.scratch = contacts;
+            return;
+        }
+        let hash = hash_pair(self.shapes[a].hashid, self.shapes[b].hashid);
+        let idx = match self.cached.get(&hash) {
+            Some(&i) => i,
+            None => {
+                let arb = Arbiter {
+                    e: 0.0,
+                    u: 0.0,
+                    surface_vrx: 0.0,
+                    surface_vry: 0.0,
+                    a,
+                    b,
+                    body_a: self.shapes[a].body,
+                    body_b: self.shapes[b].body,
+                    contacts: Vec::new(),
+                    has_contacts: false,
+                    stamp: 0,
+                    state: ArbState::FirstColl,
+                };
+                let i = if let Some(i) = self.free_arbs.pop() {
+                    self.arbs[i] = arb;
+                    i
+                } else {
+                    self.arbs.push(arb);
+                    self.arbs.len() - 1
+                };
+                self.cached.insert(hash, i);
+                i
+            }
+        };
+        // Arbiter.update
+        let (sa, sb) = (&self.shapes[a], &self.shapes[b]);
+        let arb = &mut self.arbs[idx];
+        if arb.has_contacts {
+            for old in arb.contacts.iter() {
+                for new in contacts.iter_mut() {
+                    if new.hash == old.hash {
+                        new.jn_acc = old.jn_acc;
+                        new.jt_acc = old.jt_acc;
+                    }
+                }
+            }
+        }
+        std::mem::swap(&mut arb.contacts, &mut contacts);
+        arb.has_contacts = true;
+        arb.e = sa.e * sb.e;
+        arb.u = sa.u * sb.u;
+        // surface velocities are zero vectors: vsub(a.surface_v, b.surface_v)
+        arb.surface_vrx = 0.0 - 0.0;
+        arb.surface_vry = 0.0 - 0.0;
+        arb.a = a;
+        arb.body_a = sa.body;
+        arb.b = b;
+        arb.body_b = sb.body;
+        if arb.state == ArbState::Cached {
+            arb.state = ArbState::FirstColl;
+        }
+        // begin and preSolve of the default handler accept; neither shape is a sensor
+        if arb.state != ArbState::Ignore {
+            self.arbiters.push(idx);
+        } else {
+            arb.has_contacts = false;
+        }
+        arb.stamp = self.stamp;
+        self.scratch = contacts;
+    }
+
+    fn pow_bias(&mut self, dt: f64) -> f64 {
+        // Math.pow in V8 and the platform's pow agree on the values the game reaches (dt = 0.01
+        // is checked by the tests); cached per dt.
+        match self.pow_cache {
+            Some((bits, v)) if bits == dt.to_bits() => v,
+            _ => {
+                let v = self.collision_bias.powf(dt);
+                self.pow_cache = Some((dt.to_bits(), v));
+                v
+            }
+        }
+    }
+
+    pub fn step(&mut self, dt: f64) {
+        if dt == 0.0 {
+            return;
+        }
+        self.stamp += 1;
+        let prev_dt = self.curr_dt;
+        self.curr_dt = dt;
+        for k in 0..self.arbiters.len() {
+            let i = self.arbiters[k];
+            self.arbs[i].state = ArbState::Normal;
+        }
+        self.arbiters.clear();
+
+        for k in 0..self.active.len() {
+            let bi = self.active[k];
+            self.bodies[bi].position_func(dt);
+        }
+        // activeShapes.each(updateFunc)
+        for k in 0..self.dynm.leaves.len() {
+            let leaf = self.dynm.leaves[k];
+            let si = self.nodes[leaf as usize].obj as usize;
+            let b = &self.bodies[self.shapes[si].body];
+            let (px, py, rx, ry) = (b.px, b.py, b.rotx, b.roty);
+            self.shapes[si].update(px, py, rx, ry);
+        }
+        self.reindex_query();
+
+        // arbiterSetFilter over the cache (its order reaches nothing here)
+        let stamp = self.stamp;
+        let persistence = self.collision_persistence;
+        let arbs = &mut self.arbs;
+        let free = &mut self.free_arbs;
+        let bodies = &self.bodies;
+        self.cached.retain(|_, &mut i| {
+            let arb = &mut arbs[i];
+            if bodies[arb.body_a].is_static && bodies[arb.body_b].is_static {
+                return true;
+            }
+            let ticks = stamp - arb.stamp;
+            if ticks >= 1 && arb.state != ArbState::Cached {
+                arb.state = ArbState::Cached;
+            }
+            if ticks >= persistence {
+                arb.has_contacts = false;
+                free.push(i);
+                return false;
+            }
+            true
+        });
+
+        let slop = self.collision_slop;
+        let bias_coef = 1.0 - self.pow_bias(dt);
+        for k in 0..self.arbiters.len() {
+            let i = self.arbiters[k];
+            self.pre_step(i, dt, slop, bias_coef);
+        }
+
+        let damping = if self.damping == 1.0 { 1.0 } else { self.damping.powf(dt) };
+        let (gx, gy) = self.gravity;
+        for k in 0..self.active.len() {
+            let bi = self.active[k];
+            self.bodies[bi].velocity_func(gx, gy, damping, dt);
+        }
+
+        let dt_coef = if prev_dt == 0.0 { 0.0 } else { dt / prev_dt };
+        for k in 0..self.arbiters.len() {
+            let i = self.arbiters[k];
+            self.apply_cached_impulse(i, dt_coef);
+        }
+        for _ in 0..self.iterations {
+            for k in 0..self.arbiters.len() {
+                let i = self.arbiters[k];
+                self.apply_impulse(i);
+            }
+        }
+    }
+
+    fn two_bodies(&mut self, a: usize, b: usize) -> (&mut Body, &mut Body) {
+        assert!(a != b);
+        if a < b {
+            let (x, y) = self.bodies.split_at_mut(b);
+            (&mut x[a], &mut y[0])
+        } else {
+            let (x, y) = self.bodies.split_at_mut(a);
+            (&mut y[0], &mut x[b])
+        }
+    }
+
+    fn pre_step(&mut self, i: usize, dt: f64, slop: f64, bias: f64) {
+        let arb_e;
+        let (ba, bb) = (self.arbs[i].body_a, self.arbs[i].body_b);
+        arb_e = self.arbs[i].e;
+        let mut contacts = std::mem::take(&mut self.arbs[i].contacts);
+        {
+            let (a, b) = self.two_bodies(ba, bb);
+            for con in contacts.iter_mut() {
+                con.r1x = con.px - a.px;
+                con.r1y = con.py - a.py;
+                con.r2x = con.px - b.px;
+                con.r2y = con.py - b.py;
+                con.n_mass = 1.0 / k_scalar(a, b, con.r1x, con.r1y, con.r2x, con.r2y, con.nx, con.ny);
+                con.t_mass = 1.0 / k_scalar(a, b, con.r1x, con.r1y, con.r2x, con.r2y, -con.ny, con.nx);
+                con.bias = -bias * mn(0.0, con.dist + slop) / dt;
+                con.j_bias = 0.0;
+                // normal_relative_velocity
+                let v1x = a.vx + (-con.r1y) * a.w;
+                let v1y = a.vy + (con.r1x) * a.w;
+                let v2x = b.vx + (-con.r2y) * b.w;
+                let v2y = b.vy + (con.r2x) * b.w;
+                con.bounce = ((v2x - v1x) * con.nx + (v2y - v1y) * con.ny) * arb_e;
+            }
+        }
+        self.arbs[i].contacts = contacts;
+    }
+
+    fn apply_cached_impulse(&mut self, i: usize, dt_coef: f64) {
+        if self.arbs[i].state == ArbState::FirstColl {
+            return;
+        }
+        let (ba, bb) = (self.arbs[i].body_a, self.arbs[i].body_b);
+        let contacts = std::mem::take(&mut self.arbs[i].contacts);
+        {
+            let (a, b) = self.two_bodies(ba, bb);
+            for con in contacts.iter() {
+                let nx = con.nx;
+                let ny = con.ny;
+                let jx = nx * con.jn_acc - ny * con.jt_acc;
+                let jy = nx * con.jt_acc + ny * con.jn_acc;
+                apply_impulses(a, b, con.r1x, con.r1y, con.r2x, con.r2y, jx * dt_coef, jy * dt_coef);
+            }
+        }
+        self.arbs[i].contacts = contacts;
+    }
+
+    fn apply_impulse(&mut self, i: usize) {
+        let (ba, bb) = (self.arbs[i].body_a, self.arbs[i].body_b);
+        let (svx, svy, friction) = (self.arbs[i].surface_vrx, self.arbs[i].surface_vry, self.arbs[i].u);
+        let mut contacts = std::mem::take(&mut self.arbs[i].contacts);
+        {
+            let (a, b) = self.two_bodies(ba, bb);
+            for con in contacts.iter_mut() {
+                let n_mass = con.n_mass;
+                let (nx, ny) = (con.nx, con.ny);
+                let (r1x, r1y, r2x, r2y) = (con.r1x, con.r1y, con.r2x, con.r2y);
+                let vrx = b.vx - r2y * b.w - (a.vx - r1y * a.w);
+                let vry = b.vy + r2x * b.w - (a.vy + r1x * a.w);
+                let vbn = nx * (b.v_biasx - r2y * b.w_bias - a.v_biasx + r1y * a.w_bias)
+                    + ny * (r2x * b.w_bias + b.v_biasy - r1x * a.w_bias - a.v_biasy);
+                let vrn = vrx * nx + vry * ny;
+                let vrt = (vrx + svx) * (-ny) + (vry + svy) * nx;
+                let jbn = (con.bias - vbn) * n_mass;
+                let jbn_old = con.j_bias;
+                con.j_bias = mx(jbn_old + jbn, 0.0);
+                let jn = -(con.bounce + vrn) * n_mass;
+                let jn_old = con.jn_acc;
+                con.jn_acc = mx(jn_old + jn, 0.0);
+                let jt_max = friction * con.jn_acc;
+                let jt = -vrt * con.t_mass;
+                let jt_old = con.jt_acc;
+                con.jt_acc = clamp(jt_old + jt, -jt_max, jt_max);
+                let bias_x = nx * (con.j_bias - jbn_old);
+                let bias_y = ny * (con.j_bias - jbn_old);
+                apply_bias_impulse(a, -bias_x, -bias_y, r1x, r1y);
+                apply_bias_impulse(b, bias_x, bias_y, r2x, r2y);
+                let rot_x = con.jn_acc - jn_old;
+                let rot_y = con.jt_acc - jt_old;
+                apply_impulses(a, b, r1x, r1y, r2x, r2y, nx * rot_x - ny * rot_y, nx * rot_y + ny * rot_x);
+            }
+        }
+        self.arbs[i].contacts = contacts;
+    }
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn k_scalar(a: &Body, b: &Body, r1x: f64, r1y: f64, r2x: f64, r2y: f64, nx: f64, ny: f64) -> f64 {
+    let rcn1 = r1x * ny - r1y * nx;
+    let ka = a.m_inv + a.i_inv * rcn1 * rcn1;
+    let rcn2 = r2x * ny - r2y * nx;
+    let kb = b.m_inv + b.i_inv * rcn2 * rcn2;
+    ka + kb
+}
+
+#[inline(always)]
+fn apply_impulse(body: &mut Body, jx: f64, jy: f64, rx: f64, ry: f64) {
+    body.vx += jx * body.m_inv;
+    body.vy += jy * body.m_inv;
+    body.w += body.i_inv * (rx * jy - ry * jx);
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn apply_impulses(a: &mut Body, b: &mut Body, r1x: f64, r1y: f64, r2x: f64, r2y: f64, jx: f64, jy: f64) {
+    apply_impulse(a, -jx, -jy, r1x, r1y);
+    apply_impulse(b, jx, jy, r2x, r2y);
+}
+
+#[inline(always)]
+fn apply_bias_impulse(body: &mut Body, jx: f64, jy: f64, rx: f64, ry: f64) {
+    body.v_biasx += jx * body.m_inv;
+    body.v_biasy += jy * body.m_inv;
+    body.w_bias += body.i_inv * (rx * jy - ry * jx);
+}
+
+// ---- collision functions (circle2circle, circle2poly, poly2poly) ----
+
+fn circle2circle_query(p1x: f64, p1y: f64, p2x: f64, p2y: f64, r1: f64, r2: f64) -> Option<Contact> {
+    let mindist = r1 + r2;
+    let dx = p2x - p1x;
+    let dy = p2y - p1y;
+    let distsq = dx * dx + dy * dy;
+    if distsq >= mindist * mindist {
+        return None;
+    }
+    let dist = distsq.sqrt();
+    let s = 0.5 + (r1 - 0.5 * mindist) / (if dist != 0.0 { dist } else { f64::INFINITY });
+    let (nx, ny) = if dist != 0.0 {
+        let inv = 1.0 / dist;
+        (dx * inv, dy * inv)
+    } else {
+        (1.0, 0.0)
+    };
+    Some(Contact::new(p1x + dx * s, p1y + dy * s, nx, ny, dist - mindist, 0))
+}
+
+fn collide_shapes(a: &Shape, b: &Shape, out: &mut Vec<Contact>) {
+    match (&a.geom, &b.geom) {
+        (Geom::Circle { tcx: ax, tcy: ay, r: ar, .. }, Geom::Circle { tcx: bx, tcy: by, r: br, .. }) => {
+            if let Some(c) = circle2circle_query(*ax, *ay, *bx, *by, *ar, *br) {
+                out.push(c);
+            }
+        }
+        (Geom::Circle { tcx, tcy, r, .. }, Geom::Poly { tverts, tplanes, .. }) => {
+            circle2poly(*tcx, *tcy, *r, tverts, tplanes, out)
+        }
+        (Geom::Poly { .. }, Geom::Poly { .. }) => poly2poly(a, b, out),
+        _ => unreachable!("shapes are sorted by collision code"),
+    }
+}
+
+fn circle2poly(tcx: f64, tcy: f64, r: f64, verts: &[f64], planes: &[Plane], out: &mut Vec<Contact>) {
+    let mut mini = 0usize;
+    let mut min = planes[0].nx * tcx + planes[0].ny * tcy - planes[0].d - r;
+    for (i, p) in planes.iter().enumerate() {
+        let dist = p.nx * tcx + p.ny * tcy - p.d - r;
+        if dist > 0.0 {
+            return;
+        } else if dist > min {
+            min = dist;
+            mini = i;
+        }
+    }
+    let (nx, ny) = (planes[mini].nx, planes[mini].ny);
+    let len = verts.len();
+    let mini2 = mini << 1;
+    let ax = verts[mini2];
+    let ay = verts[mini2 + 1];
+    let bx = verts[(mini2 + 2) % len];
+    let by = verts[(mini2 + 3) % len];
+    let dta = nx * ay - ny * ax;
+    let dtb = nx * by - ny * bx;
+    let dt = nx * tcy - ny * tcx;
+    if dt < dtb {
+        if let Some(c) = circle2circle_query(tcx, tcy, bx, by, r, 0.0) {
+            out.push(c);
+        }
+    } else if dt < dta {
+        let k = r + min / 2.0;
+        out.push(Contact::new(tcx - nx * k, tcy - ny * k, -nx, -ny, min, 0));
+    } else if let Some(c) = circle2circle_query(tcx, tcy, ax, ay, r, 0.0) {
+        out.push(c);
+    }
+}
+
+#[inline]
+fn value_on_axis(tverts: &[f64], nx: f64, ny: f64, d: f64) -> f64 {
+    let mut m = nx * tverts[0] + ny * tverts[1];
+    let mut i = 2;
+    while i < tverts.len() {
+        m = mn(m, nx * tverts[i] + ny * tverts[i + 1]);
+        i += 2;
+    }
+    m - d
+}
+
+// findMSA: (index, min) or None for a separating axis
+#[inline]
+fn find_msa(tverts: &[f64], planes: &[Plane]) -> Option<(usize, f64)> {
+    let mut min_index = 0;
+    let mut min = value_on_axis(tverts, planes[0].nx, planes[0].ny, planes[0].d);
+    if min > 0.0 {
+        return None;
+    }
+    for (i, p) in planes.iter().enumerate().skip(1) {
+        let dist = value_on_axis(tverts, p.nx, p.ny, p.d);
+        if dist > 0.0 {
+            return None;
+        } else if dist > min {
+            min = dist;
+            min_index = i;
+        }
+    }
+    Some((min_index, min))
+}
+
+#[inline]
+fn contains_vert(planes: &[Plane], vx: f64, vy: f64) -> bool {
+    for p in planes {
+        if p.nx * vx + p.ny * vy - p.d > 0.0 {
+            return false;
+        }
+    }
+    true
+}
+
+#[inline]
+fn contains_vert_partial(planes: &[Plane], vx: f64, vy: f64, nx: f64, ny: f64) -> bool {
+    for p in planes {
+        if p.nx * nx + p.ny * ny < 0.0 {
+            continue;
+        }
+        if p.nx * vx + p.ny * vy - p.d > 0.0 {
+            return false;
+        }
+    }
+    true
+}
+
+fn poly_parts(s: &Shape) -> (&[f64], &[Plane]) {
+    match &s.geom {
+        Geom::Poly { tverts, tplanes, .. } => (tverts, tplanes),
+        _ => unreachable!(),
+    }
+}
+
+fn poly2poly(p1: &Shape, p2: &Shape, out: &mut Vec<Contact>) {
+    let (v1, pl1) = poly_parts(p1);
+    let (v2, pl2) = poly_parts(p2);
+    let Some((mini1, min1)) = find_msa(v2, pl1) else { return };
+    let Some((mini2, min2)) = find_msa(v1, pl2) else { return };
+    if min1 > min2 {
+        find_verts(p1, p2, pl1[mini1].nx, pl1[mini1].ny, min1, out)
+    } else {
+        find_verts(p1, p2, -pl2[mini2].nx, -pl2[mini2].ny, min2, out)
+    }
+}
+
+fn find_verts(p1: &Shape, p2: &Shape, nx: f64, ny: f64, dist: f64, out: &mut Vec<Contact>) {
+    let (v1, pl1) = poly_parts(p1);
+    let (v2, pl2) = poly_parts(p2);
+    let mut i = 0;
+    while i < v1.len() {
+        let (vx, vy) = (v1[i], v1[i + 1]);
+        if contains_vert(pl2, vx, vy) {
+            out.push(Contact::new(vx, vy, nx, ny, dist, hash_pair(p1.hashid, (i >> 1) as u64)));
+        }
+        i += 2;
+    }
+    let mut i = 0;
+    while i < v2.len() {
+        let (vx, vy) = (v2[i], v2[i + 1]);
+        if contains_vert(pl1, vx, vy) {
+            out.push(Contact::new(vx, vy, nx, ny, dist, hash_pair(p2.hashid, (i >> 1) as u64)));
+        }
+        i += 2;
+    }
+    if !out.is_empty() {
+        return;
+    }
+    // findVertsFallback (hashes with the flat index i, as chipmunk-js has it)
+    let mut i = 0;
+    while i < v1.len() {
+        let (vx, vy) = (v1[i], v1[i + 1]);
+        if contains_vert_partial(pl2, vx, vy, -nx, -ny) {
+            out.push(Contact::new(vx, vy, nx, ny, dist, hash_pair(p1.hashid, i as u64)));
+        }
+        i += 2;
+    }
+    let mut i = 0;
+    while i < v2.len() {
+        let (vx, vy) = (v2[i], v2[i + 1]);
+        if contains_vert_partial(pl1, vx, vy, nx, ny) {
+            out.push(Contact::new(vx, vy, nx, ny, dist, hash_pair(p2.hashid, i as u64)));
+        }
+        i += 2;
+    }
+}

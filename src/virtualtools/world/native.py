@@ -1,0 +1,94 @@
+"""The native port of the core's stepping (issue #27, first step): chipmunk-js 6.1.1 as the JS
+core runs it, in Rust (``native/``, the ``vtnative`` extension), bit for bit.
+
+This step ports the stepping only: a level's space built as ``space.js`` builds it, with a tool
+placed, stepped on the original clock for ``max_time`` world seconds, no rules and no noise.
+``NativeLevel(level).run(tool, (x, y))`` returns every dynamic body's final state. Build the
+extension with ``make native`` (or ``pip install ./native``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+try:  # the extension is optional: nothing else in the package needs it
+    import vtnative as _vt
+except ImportError:  # pragma: no cover - depends on the build
+    _vt = None
+
+
+def available() -> bool:
+    return _vt is not None
+
+
+def _flat(points) -> list[float]:
+    return [float(c) for p in points for c in (p[0], p[1])]
+
+
+def native_spec(payload: dict[str, Any]) -> dict[str, Any]:
+    """The JS core's ``prepareLevel`` (level.js) of an engine payload, in the form the
+    extension reads; the container geometry is computed natively, as level.js computes it."""
+    w = payload["world"]
+    defaults = {"density": 1.0, "friction": 0.5, "elasticity": 0.5, **dict(w.get("defaults") or {})}
+
+    def material(o, key):
+        v = o.get(key)
+        return float(defaults[key] if v is None else v)
+
+    objects = []
+    for name, o in (w.get("objects") or {}).items():
+        kind = o["type"]
+        density = 0.0 if kind == "Goal" else material(o, "density")
+        rec = {
+            "name": name,
+            "type": kind,
+            "density": density,
+            "dynamic": kind != "Goal" and density != 0,
+            "friction": material(o, "friction"),
+            "elasticity": material(o, "elasticity"),
+            "velocity": (float(o["velocity"][0]), float(o["velocity"][1])) if o.get("velocity") else None,
+        }
+        if kind in ("Poly", "Goal"):
+            rec["verts"] = _flat(o["vertices"])
+        elif kind == "Ball":
+            rec["position"] = (float(o["position"][0]), float(o["position"][1]))
+            rec["radius"] = float(o["radius"])
+        elif kind == "Segment":
+            rec["radius"] = float(o["width"]) / 2
+        elif kind == "Compound":
+            rec["polys"] = [_flat(p) for p in o["polys"]]
+        elif kind == "Container":
+            rec["points"] = [[float(q[0]), float(q[1])] for q in o["points"]]
+            rec["radius"] = float(o["width"]) / 2
+        else:
+            raise ValueError(f"object {name}: unknown type {kind}")
+        objects.append(rec)
+    return {
+        "objects": objects,
+        "blocks": [_flat(b["vertices"]) for b in (w.get("blocks") or {}).values()],
+        "tools": {n: [_flat(p) for p in pieces] for n, pieces in (payload.get("tools") or {}).items()},
+        "gravity": float(w.get("gravity", 200)),
+        "defaults": {k: float(v) for k, v in defaults.items()},
+    }
+
+
+class NativeLevel:
+    """A level prepared once for the native stepper."""
+
+    def __init__(self, level) -> None:
+        if _vt is None:
+            raise RuntimeError("the native extension vtnative is not built (make native)")
+        payload = level.engine_payload()[1] if hasattr(level, "engine_payload") else level
+        self._lv = _vt.Level(native_spec(payload))
+
+    def run(self, tool: str | None, pos=(0.0, 0.0), max_time: float = 20.0):
+        """Final (name, x, y, angle, vx, vy, w) of every dynamic body, in the core's order."""
+        return self._lv.run(tool, float(pos[0]), float(pos[1]), max_time)
+
+    def trace(self, tool: str | None, pos=(0.0, 0.0), max_time: float = 20.0):
+        """The same run's states after every world step."""
+        return self._lv.trace(tool, float(pos[0]), float(pos[1]), max_time)
+
+    def time(self, tool: str | None, pos=(0.0, 0.0), max_time: float = 20.0, repeat: int = 1) -> list[float]:
+        """Seconds of each of ``repeat`` runs, timed inside the extension."""
+        return self._lv.time(tool, float(pos[0]), float(pos[1]), max_time, repeat)
