@@ -13,7 +13,7 @@ EXTRAS  := dev,ray,web,fit
 ML_STAMP := $(if $(filter 1,$(ML)),$(VENV)/.installed-ml)
 JS_SRC  := $(wildcard src/virtualtools/world/js/*.js src/virtualtools/world/js/*.mjs)
 
-.PHONY: setup demo test test-quick bench leaderboard lint clean
+.PHONY: setup demo test test-quick bench leaderboard lint clean native
 
 JSPSYCH := src/virtualtools/web/static/jspsych/vendor
 
@@ -90,4 +90,9 @@ lint: setup
 	$(VENV)/bin/ruff format --check src tests benchmarks
 
 clean:
-	rm -rf $(VENV) node_modules src/virtualtools/world/js/dist .stamp-*
+	rm -rf $(VENV) node_modules src/virtualtools/world/js/dist .stamp-* native/target
+
+# The native port of the core's stepping (issue #27, optional; needs cargo): builds native/ with
+# maturin (fetched by pip) and installs the vtnative extension into the venv.
+native: $(VENV)/.installed
+	$(VPY) -m pip install -q ./native

@@ -206,7 +206,7 @@ impl Shape {
     /// be clockwise and convex, as chipmunk-js asserts).
     pub fn poly(body: usize, verts: &[f64], ox: f64, oy: f64) -> Shape {
         let len = verts.len();
-        assert!(len >= 4 && len % 2 == 0, "polygons need at least two vertices");
+        assert!(len >= 4 && len.is_multiple_of(2), "polygons need at least two vertices");
         assert!(poly_validate(verts), "Polygon is concave or has a reversed winding");
         let mut v = vec![0.0; len];
         let mut planes = Vec::with_capacity(len / 2);
@@ -1059,8 +1059,11 @@ impl Space {
         arb.e = sa.e * sb.e;
         arb.u = sa.u * sb.u;
         // surface velocities are zero vectors: vsub(a.surface_v, b.surface_v)
-        arb.surface_vrx = 0.0 - 0.0;
-        arb.surface_vry = 0.0 - 0.0;
+        #[allow(clippy::eq_op)]
+        {
+            arb.surface_vrx = 0.0 - 0.0;
+            arb.surface_vry = 0.0 - 0.0;
+        }
         arb.a = a;
         arb.body_a = sa.body;
         arb.b = b;
@@ -1180,9 +1183,8 @@ impl Space {
     }
 
     fn pre_step(&mut self, i: usize, dt: f64, slop: f64, bias: f64) {
-        let arb_e;
         let (ba, bb) = (self.arbs[i].body_a, self.arbs[i].body_b);
-        arb_e = self.arbs[i].e;
+        let arb_e = self.arbs[i].e;
         let mut contacts = std::mem::take(&mut self.arbs[i].contacts);
         {
             let (a, b) = self.two_bodies(ba, bb);

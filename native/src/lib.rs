@@ -138,7 +138,15 @@ mod python {
         /// Runs the same placement `repeat` times in the extension and returns the seconds of
         /// each (build and stepping): the native side's own time, without Python's call cost.
         #[pyo3(signature = (tool, x, y, max_time=20.0, repeat=1))]
-        fn time(&self, py: Python<'_>, tool: Option<&str>, x: f64, y: f64, max_time: f64, repeat: usize) -> PyResult<Vec<f64>> {
+        fn time(
+            &self,
+            py: Python<'_>,
+            tool: Option<&str>,
+            x: f64,
+            y: f64,
+            max_time: f64,
+            repeat: usize,
+        ) -> PyResult<Vec<f64>> {
             let polys = match tool {
                 Some(t) => Some(scene::tool_polys(&self.level, t, x, y).map_err(err)?),
                 None => None,

@@ -13,11 +13,20 @@ pub const BLOCKED: u32 = 103;
 #[derive(Clone, Debug)]
 pub enum Kind {
     Poly(Vec<f64>),
-    Ball { x: f64, y: f64, r: f64 },
+    Ball {
+        x: f64,
+        y: f64,
+        r: f64,
+    },
     Segment,
     Compound(Vec<Vec<f64>>),
     /// points, radius, and (static) the walls and sensor of level.js
-    Container { points: Vec<[f64; 2]>, r: f64, walls: Vec<Vec<f64>>, sensor: Vec<f64> },
+    Container {
+        points: Vec<[f64; 2]>,
+        r: f64,
+        walls: Vec<Vec<f64>>,
+        sensor: Vec<f64>,
+    },
     Goal(Vec<f64>),
 }
 
@@ -297,12 +306,8 @@ pub struct World {
 }
 
 pub fn tool_polys(level: &Level, tool: &str, x: f64, y: f64) -> Result<Vec<Vec<f64>>, String> {
-    let pieces = level
-        .tools
-        .iter()
-        .find(|(n, _)| n == tool)
-        .map(|(_, p)| p)
-        .ok_or_else(|| format!("unknown tool {tool}"))?;
+    let pieces =
+        level.tools.iter().find(|(n, _)| n == tool).map(|(_, p)| p).ok_or_else(|| format!("unknown tool {tool}"))?;
     Ok(pieces
         .iter()
         .map(|piece| {

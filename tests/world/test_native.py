@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import csv
 import json
+import os
+import random
 import struct
 import subprocess
 from pathlib import Path
@@ -20,6 +22,7 @@ import pytest
 from virtualtools import load_level
 from virtualtools.world import native
 from virtualtools.world.bridge import node_executable
+from virtualtools.world.files import find_level_files
 
 pytestmark = [pytest.mark.fidelity, pytest.mark.slow]
 
@@ -90,6 +93,34 @@ def test_every_world_step_is_bit_identical_on_a_few_placements(seesaw):
         assert len(mine) == len(ref["trace"]) == 200
         for k, (a, b) in enumerate(zip(mine, ref["trace"], strict=True)):
             assert a == b, f"{tool} at ({x}, {y}): world step {k + 1} differs"
+
+
+# VT_NATIVE_ALL=1 checks every distinct human placement of every level (6,400; minutes).
+PER_LEVEL = None if os.environ.get("VT_NATIVE_ALL") == "1" else 8
+
+
+def test_every_level_on_a_sample_of_its_human_placements(tool_games):
+    # Compounds (Catapult, FridgeMagnet), dynamic containers (Falling_A/B), blocks, goals.
+    if not native.available():
+        pytest.skip("the native extension vtnative is not built (make native)")
+    with open(tool_games / "reference" / "replay_reference.csv") as f:
+        rows = list(csv.DictReader(f))
+    files = find_level_files([tool_games / "levels"])
+    assert len(files) == 21
+    differ = []
+    total = 0
+    for name, path in sorted(files.items()):
+        placements = sorted({(r["tool"], float(r["x"]), float(r["y"])) for r in rows if r["level_json"] == name})
+        if PER_LEVEL is not None:
+            placements = random.Random(name).sample(placements, min(PER_LEVEL, len(placements)))
+        level = load_level(path)
+        js = js_final_states(level, [list(p) for p in placements])
+        nat = native.NativeLevel(level)
+        for (tool, x, y), ref in zip(placements, js, strict=True):
+            total += 1
+            if as_bits(nat.run(tool, (x, y))) != ref["final"]:
+                differ.append((name, tool, x, y))
+    assert differ == [], f"{len(differ)} of {total} placements differ, first {differ[:5]}"
 
 
 def test_nothing_placed_and_unported_shapes():
