@@ -123,6 +123,34 @@ def test_every_level_on_a_sample_of_its_human_placements(tool_games):
     assert differ == [], f"{len(differ)} of {total} placements differ, first {differ[:5]}"
 
 
+def test_failing_placements_end_in_the_original_engines_recorded_state(tool_games):
+    # Independent of node: the original engine's final state (reference/final_states.csv, the
+    # published pipeline's own run) of every placement that fails, so ran the full 20 s, equals
+    # the native port's x, y and angle of every body with ==. SeeSaw (729 placements); every
+    # level (5,142) with VT_NATIVE_ALL=1.
+    if not native.available():
+        pytest.skip("the native extension vtnative is not built (make native)")
+    with open(tool_games / "reference" / "final_states.csv") as f:
+        rows = [r for r in csv.DictReader(f) if r["success"] == "False"]
+    files = find_level_files([tool_games / "levels"])
+    names = sorted(files) if PER_LEVEL is None else [LEVEL]
+    checked = 0
+    differ = []
+    for name in names:
+        nat = native.NativeLevel(load_level(files[name]))
+        for r in (r for r in rows if r["level_json"] == name):
+            ref = {}
+            for item in r["state"].split():
+                n, x, y, a = item.split(":")
+                ref[n] = (float(x), float(y), float(a))
+            got = {n: (x, y, a) for n, x, y, a, *_ in nat.run(r["tool"], (float(r["x"]), float(r["y"])))}
+            checked += 1
+            if got != ref:
+                differ.append((name, r["tool"], r["x"], r["y"]))
+    assert checked == (729 if PER_LEVEL is not None else 5142)
+    assert differ == [], f"{len(differ)} of {checked} differ, first {differ[:5]}"
+
+
 def test_nothing_placed_and_unported_shapes():
     if not native.available():
         pytest.skip("the native extension vtnative is not built (make native)")
