@@ -175,3 +175,35 @@ def test_a_configuration_that_cannot_play_a_level_is_recorded_as_unplayable(tmp_
     study = optuna.load_study(study_name="fit", storage=f"sqlite:///{tmp_path / 'out' / 'study.db'}")
     (only,) = candidates(study, [1])
     assert only.state == "unplayable" and only.runs == 0 and "12800" in only.why
+
+
+HARD = [SUITE_DIR / f"{name}.json" for name in ("PropTable", "CupCart", "LowBridge_B", "Bridge_B")]
+THINKER = {"n_init": 1, "n_sims": 1, "threshold": 1.0}  # never acts early: n_iters sets how long it thinks
+
+
+@pytest.mark.slow
+def test_parameter_recovery_the_fit_finds_how_long_the_model_that_made_the_data_thought(tmp_path):
+    """Parameter recovery: people's files made of 16 runs per level of SSUP with n_iters = 1 and
+    with n_iters = 8 (seed 1), each fitted over n_iters (1-10, 8 runs per level, seed 0). With T
+    = 1 the model imagines n_iters proposals before every placement, so n_iters sets how good its
+    placements are. The objective is flat above about 5 (like SSUP's in S5, Fig. S2: more
+    thinking stops paying), so the check is that each fit lands on its own side: 1 or 2 for the
+    quick thinker, 4 or more for the slow one."""
+    (tmp_path / "base.json").write_text(json.dumps(THINKER))
+    levels = [w for p in HARD for w in ("--levels", str(p))]
+    recovered = {}
+    for truth in (1, 8):
+        d = tmp_path / f"truth{truth}"
+        d.mkdir()
+        run_sweep("ssup", load_levels(HARD), 16, d / "runs.csv", config={**THINKER, "n_iters": truth}, seed=1)
+        people = people_from_runs(d / "runs.csv", d / "people.csv")
+        cmd = [str(VTOOLS), "fit", *levels, "--humans", str(people), "--out", str(d / "fit"), "--params", "n_iters",
+               "--budget", "6", "--fidelities", "8", "--config", str(tmp_path / "base.json"),
+               "--sensitivity-points", "0"]  # fmt: skip
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+        assert r.returncode == 0, r.stderr
+        recovered[truth] = json.loads((d / "fit" / "fitted.json").read_text())["parameters"]["n_iters"]
+        search = pd.read_csv(d / "fit" / "search.csv")
+        tried = search.loc[search["duplicate_of"].isna(), "n_iters"]
+        assert tried.is_unique and len(tried) >= 3  # repeats were answered from the record, not played
+    assert recovered[1] <= 2 and recovered[8] >= 4, recovered

@@ -123,6 +123,7 @@ class Candidate:
     scores: dict[int, float]  # runs per level -> total ABCS
     rmse: dict[int, tuple[float, float]]  # runs per level -> (attempt RMSE, accuracy RMSE)
     why: str = ""  # for an "unplayable" candidate: the level it could not play, and why
+    duplicate_of: int | None = None  # a repeated proposal: the candidate whose record it copies
 
     @property
     def runs(self) -> int:
@@ -347,7 +348,8 @@ def candidates(study: Any, fidelities: Sequence[int]) -> list[Candidate]:
         scores = {int(r): float(v) for r, v in sorted(t.intermediate_values.items())}
         rmse = {int(r): tuple(t.user_attrs.get(f"rmse_{r}", (math.nan, math.nan))) for r in scores}
         state = {states.COMPLETE: "complete", states.PRUNED: "pruned", states.FAIL: "unplayable"}[t.state]
-        out.append(Candidate(t.number, dict(t.params), state, scores, rmse, t.user_attrs.get("unplayable", "")))
+        why, repeat = t.user_attrs.get("unplayable", ""), t.user_attrs.get("duplicate_of")
+        out.append(Candidate(t.number, dict(t.params), state, scores, rmse, why, repeat))
     return out
 
 
@@ -358,7 +360,7 @@ def run_search(
     resume: bool = False,
     progress: Callable[[int, int, Candidate | None], None] | None = None,
 ) -> FitResult:
-    """Run (or resume) the search until ``budget`` candidates are finished; the result (its
+    """Run (or resume) the search until ``budget`` distinct candidates are finished; the result (its
     records and plots are written by :func:`.fit_outputs.write_outputs`)."""
     optuna = _optuna()
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
@@ -373,9 +375,12 @@ def run_search(
             continue
         _evaluate(search, study, optuna.trial.Trial(study, t._trial_id), dict(t.params))
     finished = lambda: candidates(study, search.fidelities)  # noqa: E731
-    while len(done := finished()) < budget:
+    new = lambda done: [c for c in done if c.duplicate_of is None]  # noqa: E731
+    # Repeated proposals are answered from the record and do not count towards the budget; a
+    # space with fewer distinct points than the budget ends the search after `budget` repeats.
+    while len(new(done := finished())) < budget and len(done) - len(new(done)) < budget:
         if progress:
-            progress(len(done), budget, _best(done))
+            progress(len(new(done)), budget, _best(done))
         # Seeded by how many candidates are finished, so the suggestion depends on the history only.
         study.sampler = optuna.samplers.TPESampler(
             seed=int(np.random.SeedSequence([search.seed, len(done)]).generate_state(1)[0]),
@@ -385,10 +390,14 @@ def run_search(
         if not study.get_trials(deepcopy=False):
             study.enqueue_trial(search.start)  # the first candidate: the configuration the search starts from
         trial = study.ask(dists)
-        _evaluate(search, study, trial, dict(trial.params))
+        seen = next((c for c in done if c.params == trial.params and c.duplicate_of is None), None)
+        if seen is not None:
+            _repeat(study, trial, seen)
+        else:
+            _evaluate(search, study, trial, dict(trial.params))
     done = finished()
     if progress:
-        progress(len(done), budget, _best(done))
+        progress(len(new(done)), budget, _best(done))
     best = _best(done)
     if best is None:
         why = next((f" (candidate {c.number} was unplayable: {c.why})" for c in done if c.why), "")
@@ -397,8 +406,25 @@ def run_search(
     return FitResult(search.out, done, best, config)
 
 
+def _repeat(study: Any, trial: Any, seen: Candidate) -> None:
+    """A proposal equal to candidate ``seen``: its record, copied (common random numbers make
+    a replay play the same runs), so integer-heavy spaces cost nothing for a repeat."""
+    optuna = _optuna()
+    trial.set_user_attr("duplicate_of", seen.number)
+    for runs, value in seen.scores.items():
+        trial.report(value, runs)
+        trial.set_user_attr(f"rmse_{runs}", list(seen.rmse[runs]))
+    if seen.state == "complete":
+        study.tell(trial.number, seen.value)
+    elif seen.state == "pruned":
+        study.tell(trial.number, state=optuna.trial.TrialState.PRUNED)
+    else:
+        trial.set_user_attr("unplayable", seen.why)
+        study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+
+
 def _best(done: Sequence[Candidate]) -> Candidate | None:
-    complete = [c for c in done if c.state == "complete"]
+    complete = [c for c in done if c.state == "complete" and c.duplicate_of is None]
     return min(complete, key=lambda c: (c.value, c.number)) if complete else None
 
 

@@ -35,7 +35,8 @@ def write_outputs(search: Search, result: FitResult) -> None:
     """search.csv, fitted.json and noise.json (with its plot) in the search's folder."""
     rows = []
     for c in result.candidates:
-        row = {"trial": c.number, "state": c.state, "runs": c.runs, "total_abcs": c.value, "why": c.why}
+        row = {"trial": c.number, "state": c.state, "runs": c.runs, "total_abcs": c.value, "why": c.why,
+               "duplicate_of": c.duplicate_of}  # fmt: skip
         row.update({p: c.params.get(p) for p in search.params})
         for r, v in c.scores.items():
             row[f"total_abcs_{r}"] = v
