@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import sys
+import time
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from ..cli_support import LAUNCH_SWAP_HELP, CliError, executor_arg
+from ..cli_support import LAUNCH_SWAP_HELP, CliError, echo_err, executor_arg
 from ..world.files import LAUNCH_SWAP_DEFAULT
 
 
@@ -62,6 +64,14 @@ def fit_cmd(
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[best]}"))  # fmt: skip
 
+    logged: set[str] = set()
+
+    def log_line(text, best):
+        """Without a terminal (a log file) the bar is not drawn: one line per finished candidate."""
+        if not sys.stderr.isatty() and text not in logged:
+            logged.add(text)
+            echo_err(f"{time.strftime('%H:%M:%S')} {text}; {best_text(best) or 'none complete yet'}")
+
     def best_text(best):
         return f"best {best.value:.3f} (candidate {best.number}, {best.runs} runs/level)" if best else ""
 
@@ -76,6 +86,7 @@ def fit_cmd(
                     if fold not in tasks:
                         tasks[fold] = bar.add_task(f"fold {fold}: candidates", total=total, best="")
                     bar.update(tasks[fold], completed=done, best=best_text(best))
+                    log_line(f"fit: fold {fold}: {done}/{total} candidates finished", best)
 
                 result = cross_validate(search, cv, budget, resume=resume, progress=fold_report)
             else:
@@ -83,6 +94,7 @@ def fit_cmd(
 
                 def search_report(done, total, best):
                     bar.update(task, completed=done, best=best_text(best))
+                    log_line(f"fit: {done}/{total} candidates finished", best)
 
                 fitted = run_search(search, budget, resume=resume, progress=search_report)
                 write_outputs(search, fitted)
