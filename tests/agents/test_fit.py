@@ -60,6 +60,7 @@ def test_a_killed_search_resumes_to_the_uninterrupted_result_on_any_executor(peo
     whole.parent.mkdir()
     r = subprocess.run(fit_cmd(whole, people), capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
+    assert " fit: 6/6 candidates finished; best " in r.stderr  # without a terminal: a line per candidate
     expected = pd.read_csv(whole / "search.csv")
     assert len(expected) == 6 and set(expected["state"]) == {"complete", "pruned"}
     fitted = json.loads((whole / "fitted.json").read_text())
