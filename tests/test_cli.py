@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 import virtualtools
 from virtualtools.cli import app
 from virtualtools.levels import SUITE_DIR
-from virtualtools.levels.guessing import grid
+from virtualtools.levels.grid_rate import grid
 from virtualtools.world import load_level, simulate
 
 LEVEL = SUITE_DIR / "Nudge_A.json"

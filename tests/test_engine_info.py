@@ -10,7 +10,7 @@ from pathlib import Path
 import virtualtools
 from virtualtools.levels import certify as certify_mod
 from virtualtools.levels.generators import get
-from virtualtools.levels.guessing import GridRate
+from virtualtools.levels.grid_rate import GridRate
 from virtualtools.levels.write_suite import ALL_DESIGNS
 from virtualtools.world.bridge import bundle_path
 

@@ -9,7 +9,7 @@ from virtualtools.levels import SUITE_DIR
 from virtualtools.levels.batch import legal_mask, no_action_succeeds, simulate_batch
 from virtualtools.levels.certify import JITTER, NOISY_SEEDS, RATE_RANGE, TEST_MIN, TEST_SEEDS
 from virtualtools.levels.concept_designs import SUBCONCEPTS
-from virtualtools.levels.guessing import grid
+from virtualtools.levels.grid_rate import grid
 from virtualtools.world import Container, NoiseModel, simulate_many
 
 FILES = sorted(SUITE_DIR.glob("*.json"))

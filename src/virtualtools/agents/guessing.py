@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..levels.guessing import GridRate, grid_rate
+from ..levels.grid_rate import GridRate, grid_rate
 from ..portable import powi
 from ..world import Level
 from .base import MAX_ATTEMPTS, Environment

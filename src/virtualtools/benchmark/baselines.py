@@ -33,7 +33,7 @@ import pandas as pd
 from .scoring import COLUMNS, Result, from_level_metrics, geometric_metrics
 from .setups import Setups
 
-STEP = 20  # px: the levels package's grid (levels/guessing.py), offset STEP/2
+STEP = 20  # px: the levels package's grid (levels/grid_rate.py), offset STEP/2
 PER_TOOL = 50
 MAX_ATTEMPTS = 100
 

@@ -10,7 +10,7 @@ from ..agents import SSUP, SSUPConfig, play, run_seed
 from ..errors import VirtualToolsError
 from ..levels.batch import legal_mask
 from ..levels.check import check_design
-from ..levels.guessing import OFFSET, grid
+from ..levels.grid_rate import OFFSET, grid
 from ..web.editor import EditorChecks
 from ..web.editor_jobs import Progress
 from ..world import Level

@@ -30,7 +30,7 @@ from ..agents.guessing import Guessing
 from ..agents.prior import ObjectPrior
 from ..agents.ssup import SSUP, VARIANTS, SSUPConfig, variant
 from ..errors import LevelError, VirtualToolsError
-from ..levels.guessing import grid
+from ..levels.grid_rate import grid
 from ..levels.review import GRID_STEP, play_problems
 from ..world import Level, check_many, load_level
 from ..world.executors import resolve_executor

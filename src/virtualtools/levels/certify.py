@@ -19,7 +19,7 @@ from ..world import Level, NoiseModel
 from ..world.versions import engine_info
 from .batch import legal_mask, no_action_succeeds, simulate_batch, successes
 from .build import DegenerateLevel
-from .guessing import OFFSET, STEP, GridRate, grid, guessing_rates
+from .grid_rate import OFFSET, STEP, GridRate, grid, guessing_rates
 
 PAPER_NOISE = NoiseModel.paper()  # collision direction 0.2, elasticity 0.2
 NOISY_SEEDS = tuple(range(40))  # certification seeds; the tests use others (TEST_SEEDS)

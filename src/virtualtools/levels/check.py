@@ -1,5 +1,5 @@
 """``vtools check LEVEL.json``: is the level valid, what happens with no action, and how often
-does a random placement of each tool solve it (the grid guessing rate, ``levels.guessing``)."""
+does a random placement of each tool solve it (the grid guessing rate, ``levels.grid_rate``)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from ..cli_support import in_range, progress
-from .guessing import OFFSET, STEP, GridRate, grid, grid_rate
+from .grid_rate import OFFSET, STEP, GridRate, grid, grid_rate
 
 if TYPE_CHECKING:
     from ..world import Level, Outcome

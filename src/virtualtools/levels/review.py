@@ -57,12 +57,12 @@ def review(
     grid_step: int = GRID_STEP,
     progress: Callable[[int], None] | None = None,
 ) -> list[Finding]:
-    """Every finding on ``level``, errors first. ``rates`` (tool -> ``levels.guessing.GridRate``)
+    """Every finding on ``level``, errors first. ``rates`` (tool -> ``levels.grid_rate.GridRate``)
     and ``no_action_solves`` are computed here when not given (they cost simulations)."""
     out = [f for f in (_no_goal(level),) if f]
     out += overlaps(level)
     if rates is None:
-        from .guessing import OFFSET, grid_rate
+        from .grid_rate import OFFSET, grid_rate
 
         rates = {t: grid_rate(level, t, step=grid_step, offset=OFFSET, progress=progress) for t in level.tool_order}
     for tool, r in rates.items():
