@@ -45,6 +45,8 @@ fn main() {
         },
     ];
     let level = Level {
+        block_names: Vec::new(),
+        gcond: None,
         objects,
         blocks: vec![],
         tools: vec![("obj3".into(), vec![vec![-40., -20., -40., 20., 40., 20., 40., -20.]])],

@@ -9,16 +9,24 @@
 //! multiply-add), chipmunk-js's `min`/`max` ternaries (not `f64::min`, which treats signed
 //! zeros and NaN differently), the same traversal orders in the trees, and the game's engine
 //! patches where they matter for order (the leaves are visited in ascending shape id, as the
-//! patched leaf list and the original `for-in` over integer keys both do). The arbiter cache's
-//! iteration order does not reach the physics (it only decides the order of separate
-//! callbacks, and the default ones do nothing), so it is a hash map here.
+//! patched leaf list and the original `for-in` over integer keys both do). The arbiter cache
+//! keeps insertion order (the core's patched `Map`, and the string-keyed object before it):
+//! it orders the separate callbacks.
+//!
+//! Collision handlers are chipmunk-js's, reduced to what the game's rules register: a handler
+//! for a pair of collision types whose begin returns a fixed verdict, and whose begin and
+//! separate callbacks are recorded as events ([`Event`]) in the order chipmunk-js calls them;
+//! the rules (`rules.rs`) replay them after each step. That is exact because the game's
+//! callbacks only read positions (which do not change after the position update that opens a
+//! step) and the world clock (constant over a world step). The collision-noise begin (noise.js)
+//! is the one callback that writes: it runs here, in place, with its generator.
 //!
 //! Not ported (not reached by the stepping of the levels this serves): segment shapes'
 //! collisions, constraints, sleeping and the contact graph (the JS core never enables
-//! sleeping; the graph only threads arbiters for `eachArbiter`), queries, collision handlers
-//! other than the default one (the game's rules add goal handlers on sensors only, and sensors
-//! never touch the solver).
+//! sleeping; the graph only threads arbiters for `eachArbiter`), queries other than the point
+//! queries the goals use.
 
+use crate::rng::Rng;
 use crate::trig;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -182,6 +190,8 @@ pub struct Shape {
     pub geom: Geom,
     /// 0 circle, 2 poly (chipmunk's collisionCode)
     pub code: u8,
+    /// the scene's record this shape belongs to (the core's `ownerOf`)
+    pub owner: u32,
 }
 
 impl Shape {
@@ -199,6 +209,7 @@ impl Shape {
             bb_t: 0.0,
             geom: Geom::Circle { cx: ox, cy: oy, r: radius, tcx: ox, tcy: oy },
             code: 0,
+            owner: NIL,
         }
     }
 
@@ -246,6 +257,7 @@ impl Shape {
                 tplanes: vec![Plane { nx: 0.0, ny: 0.0, d: 0.0 }; n],
             },
             code: 2,
+            owner: NIL,
         }
     }
 
@@ -296,6 +308,58 @@ impl Shape {
                 self.bb_t = t;
             }
         }
+    }
+}
+
+impl Shape {
+    /// `nearestPointQuery(p).d`: the distance from p to the shape's surface, negative inside
+    /// (CircleShape's and PolyShape's, on the transformed geometry).
+    pub fn nearest_distance(&self, px: f64, py: f64) -> f64 {
+        match &self.geom {
+            Geom::Circle { tcx, tcy, r, .. } => {
+                let dx = px - tcx;
+                let dy = py - tcy;
+                (dx * dx + dy * dy).sqrt() - r
+            }
+            Geom::Poly { tverts, tplanes, .. } => {
+                let n = tverts.len();
+                let mut v0x = tverts[n - 2];
+                let mut v0y = tverts[n - 1];
+                let mut min_dist = f64::INFINITY;
+                let mut outside = false;
+                for (i, pl) in tplanes.iter().enumerate() {
+                    if pl.nx * px + pl.ny * py - pl.d > 0.0 {
+                        outside = true;
+                    }
+                    let v1x = tverts[i * 2];
+                    let v1y = tverts[i * 2 + 1];
+                    // closestPointOnSegment2(p, v0, v1)
+                    let dx = v0x - v1x;
+                    let dy = v0y - v1y;
+                    let t = mx(0.0, mn((dx * (px - v1x) + dy * (py - v1y)) / (dx * dx + dy * dy), 1.0));
+                    let cx = v1x + dx * t;
+                    let cy = v1y + dy * t;
+                    let ex = px - cx;
+                    let ey = py - cy;
+                    let dist = (ex * ex + ey * ey).sqrt();
+                    if dist < min_dist {
+                        min_dist = dist;
+                    }
+                    v0x = v1x;
+                    v0y = v1y;
+                }
+                if outside {
+                    min_dist
+                } else {
+                    -min_dist
+                }
+            }
+        }
+    }
+
+    /// `pointQuery(p)`: whether p lies strictly inside.
+    pub fn point_inside(&self, px: f64, py: f64) -> bool {
+        self.nearest_distance(px, py) < 0.0
     }
 }
 
@@ -439,6 +503,64 @@ struct Arbiter {
     has_contacts: bool,
     stamp: u64,
     state: ArbState,
+    swapped: bool,
+}
+
+/// A collision handler for the collision types (a, b): its begin returns `begin`; `events`
+/// records its begin and separate callbacks; `noise` runs the collision-noise begin first.
+#[derive(Clone, Copy, Debug)]
+pub struct Handler {
+    pub a: u32,
+    pub b: u32,
+    pub begin: bool,
+    pub events: bool,
+    pub noise: bool,
+}
+
+/// A handler callback, with the arbiter's shapes as `getShapes()` orders them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Event {
+    Begin(usize, usize),
+    Separate(usize, usize),
+}
+
+/// noise.js's collision noise: every contact normal rotated by N(0, dir) at begin, and the
+/// pair's elasticity redrawn as N(e, el) truncated at 0.
+pub struct CollisionNoise {
+    pub rng: Rng,
+    pub dir: f64,
+    pub el: f64,
+}
+
+/// The arbiter cache: chipmunk-js's map from pair hash to arbiter, iterated in insertion order
+/// (a deleted key re-inserted goes last), as the core's `Map` iterates.
+#[derive(Default)]
+struct ArbCache {
+    index: IdMap<usize>,
+    entries: Vec<(u64, usize)>,
+    dead: usize,
+}
+
+const DEAD: usize = usize::MAX;
+
+impl ArbCache {
+    fn get(&self, hash: u64) -> Option<usize> {
+        self.index.get(&hash).map(|&k| self.entries[k].1)
+    }
+    fn insert(&mut self, hash: u64, arb: usize) {
+        self.index.insert(hash, self.entries.len());
+        self.entries.push((hash, arb));
+    }
+    fn compact(&mut self) {
+        if self.dead * 2 > self.entries.len() + 16 {
+            self.entries.retain(|e| e.1 != DEAD);
+            self.index.clear();
+            for (k, e) in self.entries.iter().enumerate() {
+                self.index.insert(e.0, k);
+            }
+            self.dead = 0;
+        }
+    }
 }
 
 // ---- the bounding-box tree ----
@@ -504,8 +626,13 @@ pub struct Space {
     dynm: Tree,
     arbs: Vec<Arbiter>,
     free_arbs: Vec<usize>,
-    cached: IdMap<usize>,
+    cached: ArbCache,
     arbiters: Vec<usize>,
+    /// the registered handlers (at most one per pair of types, as addCollisionHandler keeps)
+    pub handlers: Vec<Handler>,
+    /// the handlers' begin and separate callbacks since the rules last drained them
+    pub events: Vec<Event>,
+    pub noise: Option<CollisionNoise>,
     scratch: Vec<Contact>,
     pow_cache: Option<(u64, f64)>,
 }
@@ -542,8 +669,11 @@ impl Space {
             dynm: Tree { root: NIL, stamp: 0, pooled_nodes: NIL, leaves: Vec::new() },
             arbs: Vec::new(),
             free_arbs: Vec::new(),
-            cached: IdMap::default(),
+            cached: ArbCache::default(),
             arbiters: Vec::new(),
+            handlers: Vec::new(),
+            events: Vec::new(),
+            noise: None,
             scratch: Vec::new(),
             pow_cache: None,
         }
@@ -999,10 +1129,11 @@ impl Space {
             {
                 return;
             }
-            // the default handler: sensors never collide
-            if sa.sensor || sb.sensor {
-                return;
-            }
+        }
+        let handler = self.lookup_handler(self.shapes[a].collision_type, self.shapes[b].collision_type);
+        let sensor = self.shapes[a].sensor || self.shapes[b].sensor;
+        if sensor && handler.is_none() {
+            return; // sensors never collide under the default handler
         }
         let (a, b) = if self.shapes[a].code > self.shapes[b].code { (b, a) } else { (a, b) };
         let mut contacts = std::mem::take(&mut self.scratch);
@@ -1013,8 +1144,8 @@ impl Space {
             return;
         }
         let hash = hash_pair(self.shapes[a].hashid, self.shapes[b].hashid);
-        let idx = match self.cached.get(&hash) {
-            Some(&i) => i,
+        let idx = match self.cached.get(hash) {
+            Some(i) => i,
             None => {
                 let arb = Arbiter {
                     e: 0.0,
@@ -1029,6 +1160,7 @@ impl Space {
                     has_contacts: false,
                     stamp: 0,
                     state: ArbState::FirstColl,
+                    swapped: false,
                 };
                 let i = if let Some(i) = self.free_arbs.pop() {
                     self.arbs[i] = arb;
@@ -1064,6 +1196,8 @@ impl Space {
             arb.surface_vrx = 0.0 - 0.0;
             arb.surface_vry = 0.0 - 0.0;
         }
+        // the default handler's collision types are 0 and 0
+        arb.swapped = sa.collision_type != handler.map_or(0, |h| h.a);
         arb.a = a;
         arb.body_a = sa.body;
         arb.b = b;
@@ -1071,14 +1205,82 @@ impl Space {
         if arb.state == ArbState::Cached {
             arb.state = ArbState::FirstColl;
         }
-        // begin and preSolve of the default handler accept; neither shape is a sensor
-        if arb.state != ArbState::Ignore {
+        self.scratch = contacts;
+        if self.arbs[idx].state == ArbState::FirstColl {
+            let accept = match handler {
+                None => true,
+                Some(h) => self.call_begin(h, idx),
+            };
+            if !accept {
+                self.arbs[idx].state = ArbState::Ignore; // ignored until separation
+            }
+        }
+        // every preSolve here accepts; sensors are processed but never solved
+        let arb = &mut self.arbs[idx];
+        if arb.state != ArbState::Ignore && !sensor {
             self.arbiters.push(idx);
         } else {
             arb.has_contacts = false;
+            if arb.state != ArbState::Ignore {
+                arb.state = ArbState::Normal;
+            }
         }
         arb.stamp = self.stamp;
-        self.scratch = contacts;
+    }
+
+    /// `lookupHandler(a, b)`: the handler registered for the pair of types (None: the default).
+    fn lookup_handler(&self, a: u32, b: u32) -> Option<Handler> {
+        let key = hash_pair(a as u64, b as u64);
+        self.handlers.iter().find(|h| hash_pair(h.a as u64, h.b as u64) == key).copied()
+    }
+
+    /// `addCollisionHandler`: replaces the handler of the same pair of types.
+    pub fn add_handler(&mut self, h: Handler) {
+        let key = hash_pair(h.a as u64, h.b as u64);
+        self.handlers.retain(|o| hash_pair(o.a as u64, o.b as u64) != key);
+        self.handlers.push(h);
+    }
+
+    fn shapes_of(&self, arb: usize) -> (usize, usize) {
+        let arb = &self.arbs[arb];
+        if arb.swapped {
+            (arb.b, arb.a)
+        } else {
+            (arb.a, arb.b)
+        }
+    }
+
+    /// A handler's begin: the collision noise first (noise.js), then the rules' callback.
+    fn call_begin(&mut self, h: Handler, idx: usize) -> bool {
+        if h.noise {
+            if let Some(noise) = self.noise.as_mut() {
+                let arb = &mut self.arbs[idx];
+                if noise.dir > 0.0 {
+                    for c in arb.contacts.iter_mut() {
+                        let angle = noise.rng.normal(0.0, noise.dir);
+                        let co = trig::cos(angle);
+                        let si = trig::sin(angle);
+                        let (nx, ny) = (c.nx, c.ny);
+                        c.nx = nx * co - ny * si;
+                        c.ny = nx * si + ny * co;
+                    }
+                }
+                if noise.el > 0.0 {
+                    arb.e = noise.rng.trunc_normal_above(arb.e, noise.el, 0.0);
+                }
+            }
+        }
+        if h.events {
+            let (a, b) = self.shapes_of(idx);
+            self.events.push(Event::Begin(a, b));
+        }
+        h.begin
+    }
+
+    /// `Body.setMass` (the body is awake: the core never sleeps).
+    pub fn set_mass(&mut self, body: usize, m: f64) {
+        self.bodies[body].m = m;
+        self.bodies[body].m_inv = 1.0 / m;
     }
 
     fn pow_bias(&mut self, dt: f64) -> f64 {
@@ -1121,28 +1323,39 @@ impl Space {
         }
         self.reindex_query();
 
-        // arbiterSetFilter over the cache (its order reaches nothing here)
+        // arbiterSetFilter over the cache, in its insertion order (the separate callbacks')
         let stamp = self.stamp;
         let persistence = self.collision_persistence;
-        let arbs = &mut self.arbs;
-        let free = &mut self.free_arbs;
-        let bodies = &self.bodies;
-        self.cached.retain(|_, &mut i| {
-            let arb = &mut arbs[i];
-            if bodies[arb.body_a].is_static && bodies[arb.body_b].is_static {
-                return true;
+        for k in 0..self.cached.entries.len() {
+            let (hash, i) = self.cached.entries[k];
+            if i == DEAD {
+                continue;
+            }
+            let arb = &self.arbs[i];
+            if self.bodies[arb.body_a].is_static && self.bodies[arb.body_b].is_static {
+                continue;
             }
             let ticks = stamp - arb.stamp;
             if ticks >= 1 && arb.state != ArbState::Cached {
-                arb.state = ArbState::Cached;
+                // callSeparate looks the handler up again from the shapes' types
+                let (ta, tb) = (self.shapes[arb.a].collision_type, self.shapes[arb.b].collision_type);
+                if let Some(h) = self.lookup_handler(ta, tb) {
+                    if h.events {
+                        let (a, b) = self.shapes_of(i);
+                        self.events.push(Event::Separate(a, b));
+                    }
+                }
+                self.arbs[i].state = ArbState::Cached;
             }
             if ticks >= persistence {
-                arb.has_contacts = false;
-                free.push(i);
-                return false;
+                self.arbs[i].has_contacts = false;
+                self.free_arbs.push(i);
+                self.cached.index.remove(&hash);
+                self.cached.entries[k].1 = DEAD;
+                self.cached.dead += 1;
             }
-            true
-        });
+        }
+        self.cached.compact();
 
         let slop = self.collision_slop;
         let bias_coef = 1.0 - self.pow_bias(dt);

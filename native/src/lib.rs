@@ -1,17 +1,20 @@
-//! vtnative: a native port of the Virtual Tools JS core's physics (chipmunk-js 6.1.1 as the
-//! core runs it), reproducing its trajectories bit for bit. This first step ports the stepping
-//! only (no rules, no noise); see docs/native.md.
+//! vtnative: a native port of the Virtual Tools JS core (chipmunk-js 6.1.1 as the core runs
+//! it, and the game's rules on top), reproducing its outcomes bit for bit; see native/README.md.
 
 pub mod cp;
+pub mod rng;
+pub mod rules;
 pub mod scene;
 pub mod trig;
 
 #[cfg(feature = "python")]
 mod python {
-    use crate::scene::{self, Kind, Level, Obj};
+    use crate::rules;
+    use crate::scene::{self, GCond, Kind, Level, Obj};
     use pyo3::exceptions::PyValueError;
     use pyo3::prelude::*;
     use pyo3::types::{PyDict, PyList};
+    use std::time::Instant;
 
     fn err(e: String) -> PyErr {
         PyValueError::new_err(e)
@@ -104,16 +107,100 @@ mod python {
                 tools.push((k.extract::<String>()?, v.extract::<Vec<Vec<f64>>>()?));
             }
             let defaults: Bound<'_, PyDict> = get(spec, "defaults")?;
+            let gcond = match spec.get_item("gcond")? {
+                Some(g) if !g.is_none() => {
+                    let g = g.downcast::<PyDict>()?;
+                    let opt = |k: &str| -> PyResult<Option<String>> {
+                        match g.get_item(k)? {
+                            Some(v) if !v.is_none() => Ok(Some(v.extract()?)),
+                            _ => Ok(None),
+                        }
+                    };
+                    let list = |k: &str| -> PyResult<Vec<String>> {
+                        match g.get_item(k)? {
+                            Some(v) if !v.is_none() => v.extract(),
+                            _ => Ok(Vec::new()),
+                        }
+                    };
+                    Some(GCond {
+                        kind: opt("type")?.unwrap_or_default(),
+                        goal: opt("goal")?.unwrap_or_else(|| "undefined".into()),
+                        obj: opt("obj")?,
+                        objlist: list("objlist")?,
+                        exclusions: list("exclusions")?,
+                        duration: get(g, "duration")?,
+                    })
+                }
+                _ => None,
+            };
             Ok(PyLevel {
                 level: Level {
                     objects,
                     blocks: get(spec, "blocks")?,
+                    block_names: get(spec, "block_names")?,
                     tools,
                     gravity: get(spec, "gravity")?,
                     friction: get(&defaults, "friction")?,
                     elasticity: get(&defaults, "elasticity")?,
+                    gcond,
                 },
             })
+        }
+
+        /// One placement as the JS core's `simulate` runs it (tool None: nothing placed), with
+        /// the options of an engine request; returns the core's result as a dict. The GIL is
+        /// released while stepping; every 16 world steps the run checks for a pending signal
+        /// (KeyboardInterrupt) and for `deadline` (seconds of time.monotonic-like clock from
+        /// now, raising TimeoutError).
+        #[pyo3(signature = (tool, x, y, max_time=20.0, stop_early=true, record_path=false, final_state=true, timeout=None))]
+        #[allow(clippy::too_many_arguments)]
+        fn simulate<'py>(
+            &self,
+            py: Python<'py>,
+            tool: Option<&str>,
+            x: f64,
+            y: f64,
+            max_time: f64,
+            stop_early: bool,
+            record_path: bool,
+            final_state: bool,
+            timeout: Option<f64>,
+        ) -> PyResult<Bound<'py, PyDict>> {
+            if !(max_time > 0.0 && max_time <= rules::MAX_TIME) {
+                return Err(err(format!("maxTime must be in (0, 600] world seconds, got {max_time}")));
+            }
+            let opts = rules::Options { max_time, stop_early, record_path, final_state };
+            let polys = match tool {
+                Some(t) => Some(scene::tool_polys(&self.level, t, x, y).map_err(err)?),
+                None => None,
+            };
+            let (mut world, mut goal) =
+                rules::prepare(&self.level, &self.level.objects, polys.as_deref()).map_err(err)?;
+            let deadline = timeout.map(|t| Instant::now() + std::time::Duration::from_secs_f64(t));
+            let out = py.allow_threads(|| {
+                rules::run(&mut world, &mut goal, &opts, || {
+                    if let Some(d) = deadline {
+                        if Instant::now() > d {
+                            return Err("TIMEOUT".into());
+                        }
+                    }
+                    Python::with_gil(|py| py.check_signals()).map_err(|e| {
+                        INTERRUPT.with(|c| *c.borrow_mut() = Some(e));
+                        "INTERRUPT".to_string()
+                    })
+                })
+            });
+            let out = match out {
+                Ok(o) => o,
+                Err(e) if e == "INTERRUPT" => {
+                    return Err(INTERRUPT.with(|c| c.borrow_mut().take()).unwrap_or_else(|| err(e)));
+                }
+                Err(e) if e == "TIMEOUT" => {
+                    return Err(pyo3::exceptions::PyTimeoutError::new_err("the simulation ran past its timeout"));
+                }
+                Err(e) => return Err(err(e)),
+            };
+            outcome_dict(py, &out)
         }
 
         /// Steps the level with `tool` placed at (x, y) (None: nothing placed) for `max_time`
@@ -163,6 +250,38 @@ mod python {
                 Ok(out)
             })
         }
+    }
+
+    thread_local! {
+        static INTERRUPT: std::cell::RefCell<Option<PyErr>> = const { std::cell::RefCell::new(None) };
+    }
+
+    fn outcome_dict<'py>(py: Python<'py>, o: &rules::RunOutcome) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("legal", true)?;
+        d.set_item("reason", py.None())?;
+        d.set_item("success", o.success)?;
+        d.set_item("time", o.time)?;
+        // JSON has no infinity: the core's reply carries null
+        if o.min_distance.is_finite() {
+            d.set_item("min_distance", o.min_distance)?;
+        } else {
+            d.set_item("min_distance", py.None())?;
+        }
+        d.set_item("steps", o.steps)?;
+        d.set_item("stopped_early", o.stopped_early)?;
+        if let Some(f) = &o.final_state {
+            let rows: Vec<(String, f64, f64, f64)> = f.clone();
+            d.set_item("final", rows)?;
+        }
+        if let Some((names, frames)) = &o.path {
+            let p = PyDict::new(py);
+            p.set_item("names", names.clone())?;
+            let fr: Vec<Vec<Vec<f64>>> = frames.iter().map(|b| b.iter().map(|s| s.to_vec()).collect()).collect();
+            p.set_item("frames", fr)?;
+            d.set_item("path", p)?;
+        }
+        Ok(d)
     }
 
     #[pymodule]

@@ -2,7 +2,7 @@
 //! arithmetic with chipmunk's helpers, the placed tool as a density-1 compound), the container
 //! geometry of `level.js`, and the original runner's clock of `simulate.js` (the clock advances
 //! by 0.1 before each world step of floor(0.1 / 0.01) steps of 0.01 plus one of 0.01 % 0.1).
-//! No rules, no noise: this is the stepping only.
+//! The rules on top (goals, the runner's loop, noise) are in `rules.rs`.
 
 use crate::cp::{self, Shape, Space, STATIC_BODY};
 
@@ -41,14 +41,28 @@ pub struct Obj {
     pub velocity: Option<(f64, f64)>,
 }
 
+/// The level's goal condition (`world.gcond`).
+#[derive(Clone, Debug)]
+pub struct GCond {
+    pub kind: String,
+    pub goal: String,
+    pub obj: Option<String>,
+    pub objlist: Vec<String>,
+    pub exclusions: Vec<String>,
+    pub duration: f64,
+}
+
 #[derive(Clone, Debug)]
 pub struct Level {
     pub objects: Vec<Obj>,
     pub blocks: Vec<Vec<f64>>,
+    /// the blocks' names, in the same order
+    pub block_names: Vec<String>,
     pub tools: Vec<(String, Vec<Vec<f64>>)>,
     pub gravity: f64,
     pub friction: f64,
     pub elasticity: f64,
+    pub gcond: Option<GCond>,
 }
 
 // ---- level.js / geometry.js ----
@@ -158,45 +172,77 @@ fn recentre(flat: &[f64], cx: f64, cy: f64) -> Vec<f64> {
     out
 }
 
-fn solid(space: &mut Space, mut shape: Shape, p: &Obj) {
+/// One object of the built space (space.js's record): its body, solid shapes, sensor and, for
+/// a container, its opening (in body coordinates when `opening_local`).
+#[derive(Clone, Debug)]
+pub struct Rec {
+    pub name: String,
+    pub container: bool,
+    pub dynamic: bool,
+    pub body: Option<usize>,
+    pub shapes: Vec<usize>,
+    pub sensor: Option<usize>,
+    pub opening: Option<([f64; 2], [f64; 2])>,
+    pub opening_local: bool,
+}
+
+impl Rec {
+    fn new(name: &str, container: bool, dynamic: bool) -> Rec {
+        Rec {
+            name: name.to_string(),
+            container,
+            dynamic,
+            body: None,
+            shapes: Vec::new(),
+            sensor: None,
+            opening: None,
+            opening_local: false,
+        }
+    }
+}
+
+fn solid(space: &mut Space, mut shape: Shape, p: &Obj, rec: &mut Rec, owner: u32) {
     shape.e = p.elasticity;
     shape.u = p.friction;
     shape.collision_type = SOLID;
+    shape.owner = owner;
     space.take_id(&mut shape);
-    space.add_shape(shape);
+    rec.shapes.push(space.add_shape(shape));
 }
 
-fn sensor(space: &mut Space, mut shape: Shape, ctype: u32) {
+fn sensor(space: &mut Space, mut shape: Shape, ctype: u32, owner: u32) -> usize {
     shape.sensor = true;
     shape.e = 0.0;
     shape.u = 0.0;
     shape.collision_type = ctype;
+    shape.owner = owner;
     space.take_id(&mut shape);
-    space.add_shape(shape);
+    space.add_shape(shape)
 }
 
 fn unported(p: &Obj) -> String {
     format!("object {}: {} shapes are not ported yet", p.name, if p.dynamic { "dynamic segment" } else { "segment" })
 }
 
-fn add_static(space: &mut Space, p: &Obj) -> Result<(), String> {
+fn add_static(space: &mut Space, p: &Obj, rec: &mut Rec, o: u32) -> Result<(), String> {
     let sb = STATIC_BODY;
     match &p.kind {
-        Kind::Poly(v) => solid(space, Shape::poly(sb, v, 0.0, 0.0), p),
-        Kind::Ball { x, y, r } => solid(space, Shape::circle(sb, *r, *x, *y), p),
+        Kind::Poly(v) => solid(space, Shape::poly(sb, v, 0.0, 0.0), p, rec, o),
+        Kind::Ball { x, y, r } => solid(space, Shape::circle(sb, *r, *x, *y), p, rec, o),
         Kind::Segment => return Err(unported(p)),
         Kind::Compound(polys) => {
             for piece in polys {
-                solid(space, Shape::poly(sb, piece, 0.0, 0.0), p);
+                solid(space, Shape::poly(sb, piece, 0.0, 0.0), p, rec, o);
             }
         }
-        Kind::Container { walls, sensor: sv, .. } => {
+        Kind::Container { walls, sensor: sv, points, .. } => {
             for wall in walls {
-                solid(space, Shape::poly(sb, wall, 0.0, 0.0), p);
+                solid(space, Shape::poly(sb, wall, 0.0, 0.0), p, rec, o);
             }
-            sensor(space, Shape::poly(sb, sv, 0.0, 0.0), SENSOR);
+            rec.sensor = Some(sensor(space, Shape::poly(sb, sv, 0.0, 0.0), SENSOR, o));
+            rec.opening = Some((points[0], points[points.len() - 1]));
         }
-        Kind::Goal(v) => sensor(space, Shape::poly(sb, v, 0.0, 0.0), SENSOR),
+        Kind::Goal(v) => rec.sensor = Some(sensor(space, Shape::poly(sb, v, 0.0, 0.0), SENSOR, o)),
     }
     Ok(())
 }
@@ -206,7 +252,7 @@ fn set_pos(space: &mut Space, body: usize, x: f64, y: f64) {
     space.bodies[body].py = y;
 }
 
-fn add_compound(space: &mut Space, p: &Obj, polys: &[Vec<f64>]) -> usize {
+fn add_compound(space: &mut Space, p: &Obj, polys: &[Vec<f64>], rec: &mut Rec, o: u32) -> usize {
     struct Piece {
         cx: f64,
         cy: f64,
@@ -234,14 +280,14 @@ fn add_compound(space: &mut Space, p: &Obj, polys: &[Vec<f64>]) -> usize {
     }
     let body = space.new_body(p.density * area, moment);
     for (q, (ox, oy)) in pieces.iter().zip(offsets) {
-        solid(space, Shape::poly(body, &q.local, ox, oy), p);
+        solid(space, Shape::poly(body, &q.local, ox, oy), p, rec, o);
     }
     space.add_body(body);
     set_pos(space, body, cx, cy);
     body
 }
 
-fn add_dynamic(space: &mut Space, p: &Obj) -> Result<usize, String> {
+fn add_dynamic(space: &mut Space, p: &Obj, rec: &mut Rec, o: u32) -> Result<usize, String> {
     let body = match &p.kind {
         Kind::Poly(verts) => {
             let (cx, cy) = cp::centroid_for_poly(verts);
@@ -250,7 +296,7 @@ fn add_dynamic(space: &mut Space, p: &Obj) -> Result<usize, String> {
             let body = space.new_body(mass, cp::moment_for_poly(mass, &local, 0.0, 0.0));
             set_pos(space, body, cx, cy);
             space.add_body(body);
-            solid(space, Shape::poly(body, &local, 0.0, 0.0), p);
+            solid(space, Shape::poly(body, &local, 0.0, 0.0), p, rec, o);
             body
         }
         Kind::Ball { x, y, r } => {
@@ -259,11 +305,11 @@ fn add_dynamic(space: &mut Space, p: &Obj) -> Result<usize, String> {
             let body = space.new_body(mass, cp::moment_for_circle(mass, 0.0, r, 0.0, 0.0));
             set_pos(space, body, *x, *y);
             space.add_body(body);
-            solid(space, Shape::circle(body, r, 0.0, 0.0), p);
+            solid(space, Shape::circle(body, r, 0.0, 0.0), p, rec, o);
             body
         }
         Kind::Segment => return Err(unported(p)),
-        Kind::Compound(polys) => add_compound(space, p, polys),
+        Kind::Compound(polys) => add_compound(space, p, polys, rec, o),
         Kind::Container { points, r, .. } => {
             let flat: Vec<f64> = points.iter().flat_map(|q| [q[0], q[1]]).collect();
             let (cx, cy) = cp::centroid_for_poly(&flat);
@@ -284,9 +330,11 @@ fn add_dynamic(space: &mut Space, p: &Obj) -> Result<usize, String> {
             let body = space.new_body(p.density * area, moment);
             space.add_body(body);
             for wall in &walls {
-                solid(space, Shape::poly(body, wall, 0.0, 0.0), p);
+                solid(space, Shape::poly(body, wall, 0.0, 0.0), p, rec, o);
             }
-            sensor(space, Shape::poly(body, &sv, 0.0, 0.0), SENSOR);
+            rec.sensor = Some(sensor(space, Shape::poly(body, &sv, 0.0, 0.0), SENSOR, o));
+            rec.opening = Some((local[0], local[local.len() - 1]));
+            rec.opening_local = true;
             set_pos(space, body, cx, cy);
             body
         }
@@ -303,6 +351,20 @@ pub struct World {
     pub space: Space,
     /// the dynamic objects in record order (the level's objects, then PLACED): name and body
     pub dynamic: Vec<(String, usize)>,
+    /// every record: the level's objects, then PLACED, then the blocks (which the core keeps
+    /// out of its record list: nothing looks them up)
+    pub records: Vec<Rec>,
+    /// records of the level's objects and PLACED (the blocks excluded)
+    pub n_objects: usize,
+    /// the record indices of `dynamic`
+    pub dynamic_recs: Vec<usize>,
+}
+
+impl World {
+    /// `byName[name]`, among the level's objects and PLACED
+    pub fn by_name(&self, name: &str) -> Option<usize> {
+        self.records[..self.n_objects].iter().position(|r| r.name == name)
+    }
 }
 
 pub fn tool_polys(level: &Level, tool: &str, x: f64, y: f64) -> Result<Vec<Vec<f64>>, String> {
@@ -324,20 +386,38 @@ pub fn tool_polys(level: &Level, tool: &str, x: f64, y: f64) -> Result<Vec<Vec<f
 }
 
 pub fn build(level: &Level, tool: Option<&[Vec<f64>]>) -> Result<World, String> {
+    build_with(level, &level.objects, tool)
+}
+
+/// The space of `objects` (the level's, or a perturbed copy of them) with the level's blocks,
+/// gravity and materials.
+pub fn build_with(level: &Level, objects: &[Obj], tool: Option<&[Vec<f64>]>) -> Result<World, String> {
     let mut space = Space::new();
     space.gravity = (0.0, -level.gravity);
     space.iterations = 10;
     let mut dynamic = Vec::new();
-    for p in &level.objects {
+    let mut records = Vec::new();
+    let mut dynamic_recs = Vec::new();
+    for p in objects {
+        let o = records.len() as u32;
+        let mut rec = Rec::new(&p.name, matches!(p.kind, Kind::Container { .. }), p.dynamic);
         if p.dynamic {
-            let body = add_dynamic(&mut space, p)?;
+            let body = add_dynamic(&mut space, p, &mut rec, o)?;
+            rec.body = Some(body);
             dynamic.push((p.name.clone(), body));
+            dynamic_recs.push(records.len());
         } else {
-            add_static(&mut space, p)?;
+            add_static(&mut space, p, &mut rec, o)?;
         }
+        records.push(rec);
     }
-    for b in &level.blocks {
-        sensor(&mut space, Shape::poly(STATIC_BODY, b, 0.0, 0.0), BLOCKED);
+    let mut blocks = Vec::new();
+    for (k, b) in level.blocks.iter().enumerate() {
+        let name = level.block_names.get(k).cloned().unwrap_or_default();
+        let o = (objects.len() + usize::from(tool.is_some()) + k) as u32;
+        let mut rec = Rec::new(&name, false, false);
+        rec.sensor = Some(sensor(&mut space, Shape::poly(STATIC_BODY, b, 0.0, 0.0), BLOCKED, o));
+        blocks.push(rec);
     }
     if let Some(polys) = tool {
         let p = Obj {
@@ -349,10 +429,17 @@ pub fn build(level: &Level, tool: Option<&[Vec<f64>]>) -> Result<World, String> 
             elasticity: level.elasticity,
             velocity: None,
         };
-        let body = add_compound(&mut space, &p, polys);
+        let o = records.len() as u32;
+        let mut rec = Rec::new("PLACED", false, true);
+        let body = add_compound(&mut space, &p, polys, &mut rec, o);
+        rec.body = Some(body);
         dynamic.push(("PLACED".into(), body));
+        dynamic_recs.push(records.len());
+        records.push(rec);
     }
-    Ok(World { space, dynamic })
+    let n_objects = records.len();
+    records.extend(blocks);
+    Ok(World { space, dynamic, records, n_objects, dynamic_recs })
 }
 
 /// One world step of the original runner: floor(t / bts) steps of bts, then one of bts % t.

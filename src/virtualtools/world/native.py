@@ -1,9 +1,9 @@
-"""The native port of the core's stepping (issue #27, first step): chipmunk-js 6.1.1 as the JS
-core runs it, in Rust (``native/``, the ``vtnative`` extension), bit for bit.
+"""The native port of the JS core (issue #27): chipmunk-js 6.1.1 as the JS core runs it, and
+the game's rules on top, in Rust (``native/``, the ``vtnative`` extension), bit for bit.
 
-This step ports the stepping only: a level's space built as ``space.js`` builds it, with a tool
-placed, stepped on the original clock for ``max_time`` world seconds, no rules and no noise.
-``NativeLevel(level).run(tool, (x, y))`` returns every dynamic body's final state. Build the
+``NativeLevel(level).run(tool, (x, y))`` steps a placement with no rules and returns every
+dynamic body's final state; ``simulate_core`` runs it as the JS core's ``simulate`` does (the
+goal, the original clock, the early stop) and answers with the core's result dict. Build the
 extension with ``make native`` (or ``pip install ./native``).
 """
 
@@ -63,9 +63,22 @@ def native_spec(payload: dict[str, Any]) -> dict[str, Any]:
         else:
             raise ValueError(f"object {name}: unknown type {kind}")
         objects.append(rec)
+    gcond = w.get("gcond")
+    if gcond:
+        gcond = {
+            "type": gcond.get("type"),
+            "goal": gcond.get("goal"),
+            "obj": gcond.get("obj"),
+            "objlist": list(gcond.get("objlist") or ()),
+            "exclusions": list(gcond.get("exclusions") or ()),
+            # goals.js: Number(gcond.duration || 0)
+            "duration": float(gcond.get("duration") or 0),
+        }
     return {
         "objects": objects,
         "blocks": [_flat(b["vertices"]) for b in (w.get("blocks") or {}).values()],
+        "block_names": list((w.get("blocks") or {}).keys()),
+        "gcond": gcond or None,
         "tools": {n: [_flat(p) for p in pieces] for n, pieces in (payload.get("tools") or {}).items()},
         "gravity": float(w.get("gravity", 200)),
         "defaults": {k: float(v) for k, v in defaults.items()},
@@ -84,6 +97,20 @@ class NativeLevel:
     def run(self, tool: str | None, pos=(0.0, 0.0), max_time: float = 20.0):
         """Final (name, x, y, angle, vx, vy, w) of every dynamic body, in the core's order."""
         return self._lv.run(tool, float(pos[0]), float(pos[1]), max_time)
+
+    def simulate_core(
+        self,
+        tool: str | None,
+        pos=(0.0, 0.0),
+        *,
+        max_time: float = 20.0,
+        stop_early: bool = True,
+        path: bool = False,
+        final_state: bool = True,
+        timeout: float | None = None,
+    ) -> dict[str, Any]:
+        """The JS core's ``simulate`` result for one placement (legality not checked)."""
+        return self._lv.simulate(tool, float(pos[0]), float(pos[1]), max_time, stop_early, path, final_state, timeout)
 
     def trace(self, tool: str | None, pos=(0.0, 0.0), max_time: float = 20.0):
         """The same run's states after every world step."""

@@ -1,0 +1,114 @@
+"""The native core's answers against the node worker's, to the last bit (issue #27).
+
+The same requests go to the JS core (the node worker, dist/vtcore.js) and to the native core
+(the vtnative extension), and every field of every answer must match: success, the reported
+time, the minimum distance, the world steps run, the early stop, and the final (and, where
+asked, every sampled) pose of every dynamic body as f64 bit patterns.
+
+By default a sample of each level's human placements is checked; ``VT_NATIVE_ALL=1`` checks
+every distinct human placement of the shared levels (6,400).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import random
+import struct
+
+import pytest
+
+from virtualtools import load_level
+from virtualtools.world import native
+from virtualtools.world.bridge import engine
+
+pytestmark = [pytest.mark.fidelity, pytest.mark.slow]
+
+ALL = os.environ.get("VT_NATIVE_ALL") == "1"
+SAMPLE = 30  # human placements per level by default
+
+
+def bits(v):
+    return None if v is None else struct.pack(">d", v).hex()
+
+
+def key(r: dict) -> tuple:
+    """Every field of a core result, floats as bit patterns."""
+    if not r["legal"]:
+        return (False, r["reason"], r.get("blocker"))
+    out = [True, r["success"], bits(r["time"]), bits(r["min_distance"]), r["steps"], r["stopped_early"]]
+    if "final" in r:
+        out.append(tuple((f[0], *map(bits, f[1:])) for f in r["final"]))
+    if "path" in r:
+        p = r["path"]
+        out.append(tuple(p["names"]))
+        out.append(tuple(tuple(tuple(map(bits, s)) for s in frames) for frames in p["frames"]))
+    return tuple(out)
+
+
+def node_results(level, jobs, options):
+    k, d = level.engine_payload()
+    return engine().request("simulate", k, d, jobs=jobs, options=options)["results"]
+
+
+@pytest.fixture(scope="module")
+def placements(tool_games):
+    if not native.available():
+        pytest.skip("the native extension vtnative is not built (make native)")
+    with open(tool_games / "reference" / "replay_reference.csv") as f:
+        rows = list(csv.DictReader(f))
+    out = {}
+    for name in sorted({r["level_json"] for r in rows}):
+        pl = sorted({(r["tool"], float(r["x"]), float(r["y"])) for r in rows if r["level_json"] == name})
+        if not ALL:
+            pl = random.Random(name).sample(pl, min(SAMPLE, len(pl)))
+        (path,) = (tool_games / "levels").glob(f"*/{name}.json")
+        out[name] = (load_level(path), pl)
+    return out
+
+
+def compare(level, pl, options, **kw):
+    """(identical, differing cases) of the node worker and the native core on ``pl``."""
+    js = node_results(level, [{"tool": t, "pos": [x, y]} for t, x, y in pl], options)
+    nat = native.NativeLevel(level)
+    differ = []
+    for (t, x, y), a in zip(pl, js, strict=True):
+        b = nat.simulate_core(t, (x, y), **kw)
+        if key(a) != key(b):
+            differ.append((t, x, y))
+    return len(pl) - len(differ), differ
+
+
+DEFAULT = {"maxTime": 20.0, "stopEarly": True, "recordPath": False, "finalState": True, "skipLegality": True}
+
+
+def test_human_placements_give_bit_identical_outcomes(placements):
+    """Deterministic runs as the engine makes them (early stop on), every level."""
+    total = same = 0
+    differ = []
+    for name, (level, pl) in placements.items():
+        n, d = compare(level, pl, DEFAULT)
+        total += len(pl)
+        same += n
+        differ += [(name, *c) for c in d]
+    assert not differ, f"{same}/{total} identical; first differing: {differ[:5]}"
+    assert total == (6400 if ALL else 21 * SAMPLE)
+
+
+def test_full_runs_with_paths_are_bit_identical(placements):
+    """No early stop, every 0.1 s sample of every body recorded: the path bit for bit."""
+    opts = dict(DEFAULT, stopEarly=False, recordPath=True)
+    differ = []
+    for name, (level, pl) in placements.items():
+        _, d = compare(level, pl[:5], opts, stop_early=False, path=True)
+        differ += [(name, *c) for c in d]
+    assert not differ, f"first differing: {differ[:5]}"
+
+
+def test_no_action_and_short_horizons_are_bit_identical(placements):
+    for name, (level, _) in placements.items():
+        for max_time in (20.0, 3.05):
+            opts = dict(DEFAULT, maxTime=max_time)
+            (a,) = node_results(level, [{"tool": None, "pos": [0.0, 0.0]}], opts)
+            b = native.NativeLevel(level).simulate_core(None, (0.0, 0.0), max_time=max_time)
+            assert key(a) == key(b), (name, max_time)
