@@ -2,6 +2,9 @@
 //! it, and the game's rules on top), reproducing its outcomes bit for bit; see native/README.md.
 
 pub mod cp;
+pub mod cp7;
+pub mod geometry;
+pub mod legality;
 pub mod rng;
 pub mod rules;
 pub mod scene;
@@ -9,6 +12,7 @@ pub mod trig;
 
 #[cfg(feature = "python")]
 mod python {
+    use crate::legality;
     use crate::rules;
     use crate::scene::{self, GCond, Kind, Level, Obj};
     use pyo3::exceptions::PyValueError;
@@ -67,6 +71,8 @@ mod python {
     #[pyclass(name = "Level", module = "vtnative", frozen)]
     struct PyLevel {
         level: Level,
+        /// the placement rules' view of the level, built on first use
+        rules: std::sync::OnceLock<Result<legality::Rules, String>>,
     }
 
     type Row = (String, f64, f64, f64, f64, f64, f64);
@@ -83,6 +89,12 @@ mod python {
     }
 
     impl PyLevel {
+        fn check_one(&self, tool: &str, x: f64, y: f64, rule: &str) -> PyResult<legality::Legality> {
+            let rules =
+                self.rules.get_or_init(|| legality::Rules::new(&self.level)).as_ref().map_err(|e| err(e.clone()))?;
+            rules.check(&self.level, tool, x, y, rule).map_err(err)
+        }
+
         fn world(&self, tool: Option<&str>, x: f64, y: f64) -> PyResult<scene::World> {
             let polys = match tool {
                 Some(t) => Some(scene::tool_polys(&self.level, t, x, y).map_err(err)?),
@@ -144,6 +156,7 @@ mod python {
                     elasticity: get(&defaults, "elasticity")?,
                     gcond,
                 },
+                rules: std::sync::OnceLock::new(),
             })
         }
 
@@ -152,7 +165,7 @@ mod python {
         /// released while stepping; every 16 world steps the run checks for a pending signal
         /// (KeyboardInterrupt) and for `deadline` (seconds of time.monotonic-like clock from
         /// now, raising TimeoutError).
-        #[pyo3(signature = (tool, x, y, max_time=20.0, stop_early=true, record_path=false, final_state=true, timeout=None))]
+        #[pyo3(signature = (tool, x, y, max_time=20.0, stop_early=true, record_path=false, final_state=true, timeout=None, skip_legality=false, rule="chipmunk7"))]
         #[allow(clippy::too_many_arguments)]
         fn simulate<'py>(
             &self,
@@ -165,9 +178,22 @@ mod python {
             record_path: bool,
             final_state: bool,
             timeout: Option<f64>,
+            skip_legality: bool,
+            rule: &str,
         ) -> PyResult<Bound<'py, PyDict>> {
             if !(max_time > 0.0 && max_time <= rules::MAX_TIME) {
                 return Err(err(format!("maxTime must be in (0, 600] world seconds, got {max_time}")));
+            }
+            if let (Some(t), false) = (tool, skip_legality) {
+                let l = self.check_one(t, x, y, rule)?;
+                if !l.legal {
+                    let d = PyDict::new(py);
+                    d.set_item("legal", false)?;
+                    d.set_item("reason", l.reason)?;
+                    d.set_item("blocker", l.object)?;
+                    d.set_item("success", false)?;
+                    return Ok(d);
+                }
             }
             let opts = rules::Options { max_time, stop_early, record_path, final_state };
             let polys = match tool {
@@ -201,6 +227,17 @@ mod python {
                 Err(e) => return Err(err(e)),
             };
             outcome_dict(py, &out)
+        }
+
+        /// legality.js `checkPlacement`: {legal, reason, object}.
+        #[pyo3(signature = (tool, x, y, rule="chipmunk7"))]
+        fn check<'py>(&self, py: Python<'py>, tool: &str, x: f64, y: f64, rule: &str) -> PyResult<Bound<'py, PyDict>> {
+            let l = self.check_one(tool, x, y, rule)?;
+            let d = PyDict::new(py);
+            d.set_item("legal", l.legal)?;
+            d.set_item("reason", l.reason)?;
+            d.set_item("object", l.object)?;
+            Ok(d)
         }
 
         /// Steps the level with `tool` placed at (x, y) (None: nothing placed) for `max_time`

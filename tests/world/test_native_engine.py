@@ -15,9 +15,11 @@ import csv
 import os
 import random
 import struct
+from pathlib import Path
 
 import pytest
 
+import virtualtools
 from virtualtools import load_level
 from virtualtools.world import native
 from virtualtools.world.bridge import engine
@@ -79,11 +81,11 @@ def compare(level, pl, options, **kw):
     return len(pl) - len(differ), differ
 
 
-DEFAULT = {"maxTime": 20.0, "stopEarly": True, "recordPath": False, "finalState": True, "skipLegality": True}
+DEFAULT = {"maxTime": 20.0, "stopEarly": True, "recordPath": False, "finalState": True}
 
 
 def test_human_placements_give_bit_identical_outcomes(placements):
-    """Deterministic runs as the engine makes them (early stop on), every level."""
+    """Deterministic runs as the engine makes them (placement rule, early stop), every level."""
     total = same = 0
     differ = []
     for name, (level, pl) in placements.items():
@@ -93,6 +95,43 @@ def test_human_placements_give_bit_identical_outcomes(placements):
         differ += [(name, *c) for c in d]
     assert not differ, f"{same}/{total} identical; first differing: {differ[:5]}"
     assert total == (6400 if ALL else 21 * SAMPLE)
+
+
+def level_files(tool_games):
+    bundled = Path(virtualtools.__file__).parent / "levels"
+    return sorted((tool_games / "levels").glob("*/*.json")) + sorted(bundled.rglob("*.json"))
+
+
+@pytest.mark.parametrize("rule", ["chipmunk7", "exact"])
+def test_placement_rule_is_identical_on_every_level(tool_games, rule):
+    """Seeded random placements (some outside the world) on every shared and bundled level,
+    and every human placement nudged by half a pixel each way (the contact edges)."""
+    if not native.available():
+        pytest.skip("the native extension vtnative is not built (make native)")
+    with open(tool_games / "reference" / "replay_reference.csv") as f:
+        rows = list(csv.DictReader(f))
+    total = 0
+    differ = []
+    for path in level_files(tool_games):
+        level = load_level(path)
+        rng = random.Random(path.stem)
+        tools = list(level.tools)
+        pl = [(rng.choice(tools), rng.uniform(-5, 605), rng.uniform(-5, 605)) for _ in range(200 if ALL else 40)]
+        human = sorted({(r["tool"], float(r["x"]), float(r["y"])) for r in rows if r["level_json"] == path.stem})
+        if not ALL:
+            human = rng.sample(human, min(10, len(human)))
+        pl += [
+            (t, x + dx, y + dy) for t, x, y in human for dx, dy in ((0, 0), (0.5, 0), (-0.5, 0), (0, 0.5), (0, -0.5))
+        ]
+        k, d = level.engine_payload()
+        js = engine().request("legal", k, d, jobs=[{"tool": t, "pos": [x, y]} for t, x, y in pl], rule=rule)
+        nat = native.NativeLevel(level)
+        for (t, x, y), a in zip(pl, js["results"], strict=True):
+            b = nat.check(t, (x, y), rule)
+            if (a["legal"], a["reason"], a["object"]) != (b["legal"], b["reason"], b["object"]):
+                differ.append((path.stem, t, x, y, a, b))
+        total += len(pl)
+    assert not differ, f"{total - len(differ)}/{total} identical; first differing: {differ[:3]}"
 
 
 def test_full_runs_with_paths_are_bit_identical(placements):

@@ -108,9 +108,18 @@ class NativeLevel:
         path: bool = False,
         final_state: bool = True,
         timeout: float | None = None,
+        skip_legality: bool = False,
+        rule: str = "chipmunk7",
     ) -> dict[str, Any]:
-        """The JS core's ``simulate`` result for one placement (legality not checked)."""
-        return self._lv.simulate(tool, float(pos[0]), float(pos[1]), max_time, stop_early, path, final_state, timeout)
+        """The JS core's ``simulate`` result for one placement (the placement rule first,
+        unless ``skip_legality``)."""
+        return self._lv.simulate(
+            tool, float(pos[0]), float(pos[1]), max_time, stop_early, path, final_state, timeout, skip_legality, rule
+        )
+
+    def check(self, tool: str, pos, rule: str = "chipmunk7") -> dict[str, Any]:
+        """The JS core's ``checkPlacement``: {legal, reason, object}."""
+        return self._lv.check(tool, float(pos[0]), float(pos[1]), rule)
 
     def trace(self, tool: str | None, pos=(0.0, 0.0), max_time: float = 20.0):
         """The same run's states after every world step."""
