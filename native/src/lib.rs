@@ -5,6 +5,7 @@ pub mod cp;
 pub mod cp7;
 pub mod geometry;
 pub mod legality;
+pub mod noise;
 pub mod rng;
 pub mod rules;
 pub mod scene;
@@ -165,7 +166,7 @@ mod python {
         /// released while stepping; every 16 world steps the run checks for a pending signal
         /// (KeyboardInterrupt) and for `deadline` (seconds of time.monotonic-like clock from
         /// now, raising TimeoutError).
-        #[pyo3(signature = (tool, x, y, max_time=20.0, stop_early=true, record_path=false, final_state=true, timeout=None, skip_legality=false, rule="chipmunk7"))]
+        #[pyo3(signature = (tool, x, y, max_time=20.0, stop_early=true, record_path=false, final_state=true, timeout=None, skip_legality=false, rule="chipmunk7", noise=None, seed=0))]
         #[allow(clippy::too_many_arguments)]
         fn simulate<'py>(
             &self,
@@ -180,6 +181,8 @@ mod python {
             timeout: Option<f64>,
             skip_legality: bool,
             rule: &str,
+            noise: Option<&Bound<'py, PyDict>>,
+            seed: u32,
         ) -> PyResult<Bound<'py, PyDict>> {
             if !(max_time > 0.0 && max_time <= rules::MAX_TIME) {
                 return Err(err(format!("maxTime must be in (0, 600] world seconds, got {max_time}")));
@@ -200,8 +203,39 @@ mod python {
                 Some(t) => Some(scene::tool_polys(&self.level, t, x, y).map_err(err)?),
                 None => None,
             };
-            let (mut world, mut goal) =
-                rules::prepare(&self.level, &self.level.objects, polys.as_deref()).map_err(err)?;
+            let (mut world, mut goal) = match noise {
+                None => rules::prepare(&self.level, &self.level.objects, polys.as_deref()).map_err(err)?,
+                Some(nd) => {
+                    let f = |k: &str| -> PyResult<f64> {
+                        match nd.get_item(k)? {
+                            Some(v) if !v.is_none() => v.extract(),
+                            _ => Ok(0.0),
+                        }
+                    };
+                    let nz = crate::noise::Noise {
+                        collision_direction: f("collision_direction")?,
+                        collision_elasticity: f("collision_elasticity")?,
+                        position_static: f("position_static")?,
+                        position_moving: f("position_moving")?,
+                        gravity: f("gravity")?,
+                        object_density: f("object_density")?,
+                        object_friction: f("object_friction")?,
+                        object_elasticity: f("object_elasticity")?,
+                    };
+                    let mut rng = crate::rng::Rng::new(seed);
+                    let g = crate::noise::gravity_factor(&nz, &mut rng);
+                    let (mut world, goal) = if nz.position_static > 0.0 || nz.position_moving > 0.0 {
+                        let (objs, tool) =
+                            crate::noise::perturb_positions(&self.level.objects, polys.as_deref(), &nz, &mut rng)
+                                .map_err(err)?;
+                        rules::prepare(&self.level, &objs, tool.as_deref()).map_err(err)?
+                    } else {
+                        rules::prepare(&self.level, &self.level.objects, polys.as_deref()).map_err(err)?
+                    };
+                    crate::noise::apply_noise(&mut world, &nz, rng, g);
+                    (world, goal)
+                }
+            };
             let deadline = timeout.map(|t| Instant::now() + std::time::Duration::from_secs_f64(t));
             let out = py.allow_threads(|| {
                 rules::run(&mut world, &mut goal, &opts, || {

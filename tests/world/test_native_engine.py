@@ -151,3 +151,50 @@ def test_no_action_and_short_horizons_are_bit_identical(placements):
             (a,) = node_results(level, [{"tool": None, "pos": [0.0, 0.0]}], opts)
             b = native.NativeLevel(level).simulate_core(None, (0.0, 0.0), max_time=max_time)
             assert key(a) == key(b), (name, max_time)
+
+
+NOISE_MODELS = [
+    {"collision_direction": 0.2, "collision_elasticity": 0.2},
+    {"position_static": 5.0, "position_moving": 5.0},
+    {"gravity": 0.1, "object_density": 0.2, "object_friction": 0.2, "object_elasticity": 0.2},
+    {
+        "collision_direction": 0.3,
+        "collision_elasticity": 0.1,
+        "position_static": 2.0,
+        "position_moving": 3.0,
+        "gravity": 0.05,
+        "object_density": 0.1,
+        "object_friction": 0.1,
+        "object_elasticity": 0.1,
+    },
+]
+
+
+def test_noisy_runs_are_bit_identical_on_every_level(tool_games):
+    """Seeded noisy simulations (every noise source, alone and together) of seeded random
+    legal placements and of the no-action run on every shared and bundled level, with early
+    stop and without (paths recorded): the generator's draws, V8's log, the perturbed
+    geometry and the noisy collisions all reproduce the JS core's bits."""
+    if not native.available():
+        pytest.skip("the native extension vtnative is not built (make native)")
+    total = 0
+    differ = []
+    for path in level_files(tool_games):
+        level = load_level(path)
+        nat = native.NativeLevel(level)
+        rng = random.Random(path.stem)
+        tools = list(level.tools)
+        jobs = []
+        while len(jobs) < (30 if ALL else 3):
+            t, x, y = rng.choice(tools), rng.uniform(5, 595), rng.uniform(5, 595)
+            if nat.check(t, (x, y))["legal"]:
+                jobs.append({"tool": t, "pos": [x, y], "noise": rng.choice(NOISE_MODELS), "seed": rng.randrange(2**32)})
+        jobs.append({"tool": None, "pos": [0.0, 0.0], "noise": NOISE_MODELS[3], "seed": 7})
+        for stop, rec in ((True, False), (False, True)):
+            opts = dict(DEFAULT, stopEarly=stop, recordPath=rec)
+            for j, a in zip(jobs, node_results(level, jobs, opts), strict=True):
+                b = nat.simulate_core(j["tool"], j["pos"], stop_early=stop, path=rec, noise=j["noise"], seed=j["seed"])
+                if key(a) != key(b):
+                    differ.append((path.stem, j))
+            total += len(jobs)
+    assert not differ, f"{total - len(differ)}/{total} identical; first differing: {differ[:3]}"
