@@ -17,7 +17,7 @@ JS_SRC  := $(wildcard src/virtualtools/world/js/*.js src/virtualtools/world/js/*
 
 JSPSYCH := src/virtualtools/web/static/jspsych/vendor
 
-setup: $(VENV)/.installed $(ML_STAMP) $(BUNDLE) $(JSPSYCH)/jspsych.js .stamp-chromium .stamp-postgresql
+setup: $(VENV)/.installed $(ML_STAMP) $(BUNDLE) $(JSPSYCH)/jspsych.js .stamp-chromium .stamp-postgresql .stamp-native
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(VPY) || $(PY) -m venv $(VENV)
@@ -92,7 +92,14 @@ lint: setup
 clean:
 	rm -rf $(VENV) node_modules src/virtualtools/world/js/dist .stamp-* native/target
 
-# The native port of the core's stepping (issue #27, optional; needs cargo): builds native/ with
-# maturin (fetched by pip) and installs the vtnative extension into the venv.
-native: $(VENV)/.installed
-	$(VPY) -m pip install -q ./native
+# The native core (issue #27): native/ built by maturin (fetched by pip) with the machine's cargo,
+# the crates pinned by native/Cargo.lock (--locked), and installed into the venv as the vtnative
+# extension, which simulations then use by default (VT_ENGINE=node selects the node worker).
+# Without cargo, setup says so in one line and the package runs on the node core.
+NATIVE_SRC := $(wildcard native/src/*.rs) native/Cargo.toml native/Cargo.lock native/pyproject.toml
+.stamp-native: $(VENV)/.installed $(NATIVE_SRC)
+	@if command -v cargo >/dev/null 2>&1; then \
+	  MATURIN_PEP517_ARGS=--locked $(VPY) -m pip install -q ./native && touch $@; \
+	else echo "note: no cargo here, so the native core is not built: simulations run on the node core"; fi
+
+native: .stamp-native

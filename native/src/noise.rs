@@ -127,6 +127,9 @@ fn find(group: &mut [usize], i: usize) -> usize {
     }
 }
 
+/// The perturbed objects and the perturbed tool polygons.
+pub type Perturbed = (Vec<Obj>, Option<Vec<Vec<f64>>>);
+
 /// noise.js `perturbPositions`: a perturbed copy of the level's objects and of the tool's
 /// polygons.
 pub fn perturb_positions(
@@ -134,7 +137,7 @@ pub fn perturb_positions(
     tool: Option<&[Vec<f64>]>,
     noise: &Noise,
     rng: &mut Rng,
-) -> Result<(Vec<Obj>, Option<Vec<Vec<f64>>>), String> {
+) -> Result<Perturbed, String> {
     let mut objs: Vec<Obj> = objects.to_vec();
     if let Some(polys) = tool {
         objs.push(Obj {
@@ -164,8 +167,8 @@ pub fn perturb_positions(
         for i in 0..n {
             let root = find(&mut group, i);
             let mut has_static = false;
-            for k in 0..n {
-                if find(&mut group, k) == root && !objs[k].dynamic {
+            for (k, o) in objs.iter().enumerate() {
+                if find(&mut group, k) == root && !o.dynamic {
                     has_static = true;
                     break;
                 }

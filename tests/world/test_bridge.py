@@ -2,11 +2,26 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from handmade import make_level
 from virtualtools import EngineError, simulate, simulate_many
 from virtualtools.world.bridge import Engine, engine
+
+
+@pytest.fixture(autouse=True, scope="module")
+def node_engine():
+    """These tests are about the node worker's bridge: they run on it (VT_ENGINE=node), also where the native
+    core is built (tests/world/test_native_engine.py has the native core's own)."""
+    old = os.environ.get("VT_ENGINE")
+    os.environ["VT_ENGINE"] = "node"
+    yield
+    if old is None:
+        os.environ.pop("VT_ENGINE", None)
+    else:
+        os.environ["VT_ENGINE"] = old
 
 
 def test_a_core_error_is_an_engine_error_naming_the_problem():

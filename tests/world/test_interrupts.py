@@ -24,6 +24,19 @@ SRC = Path(__file__).resolve().parents[2] / "src"
 PATHS = [str(SRC), str(Path(__file__).resolve().parent), str(Path(__file__).resolve().parents[1])]
 
 
+@pytest.fixture(autouse=True, scope="module")
+def node_engine():
+    """These tests are about the node worker's (its pid, its retirement, its process): they run on it (VT_ENGINE=node), also where the native
+    core is built (tests/world/test_native_engine.py has the native core's own)."""
+    old = os.environ.get("VT_ENGINE")
+    os.environ["VT_ENGINE"] = "node"
+    yield
+    if old is None:
+        os.environ.pop("VT_ENGINE", None)
+    else:
+        os.environ["VT_ENGINE"] = old
+
+
 def level():
     return make_level(
         {

@@ -198,3 +198,46 @@ def test_noisy_runs_are_bit_identical_on_every_level(tool_games):
                     differ.append((path.stem, j))
             total += len(jobs)
     assert not differ, f"{total - len(differ)}/{total} identical; first differing: {differ[:3]}"
+
+
+def test_the_native_core_is_the_default_and_vt_engine_node_selects_the_worker(monkeypatch):
+    if not native.available():
+        pytest.skip("the native extension vtnative is not built (make native)")
+    monkeypatch.delenv("VT_ENGINE", raising=False)
+    assert isinstance(native.engine(), native.NativeEngine)
+    monkeypatch.setenv("VT_ENGINE", "node")
+    assert native.engine() is engine()
+
+
+def test_native_interrupts_and_timeouts_keep_their_guarantees(monkeypatch):
+    """A signal handler's exception ends a native batch within 16 world steps, a timeout is an
+    EngineError naming it, and later calls answer exactly as the node worker does."""
+    import signal
+    import time
+
+    import test_interrupts as ti
+
+    from virtualtools import EngineError, simulate_many
+
+    if not native.available():
+        pytest.skip("the native extension vtnative is not built (make native)")
+    monkeypatch.setenv("VT_ENGINE", "node")
+    expected = ti.probe()
+    monkeypatch.delenv("VT_ENGINE")
+    assert isinstance(native.engine(), native.NativeEngine)
+    assert ti.probe() == expected
+    t0 = time.monotonic()
+    ti.interrupt_with_sigalrm(ti.long_batch)
+    assert time.monotonic() - t0 < 5
+    assert ti.probe() == expected
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        ti.interrupt_with_keyboard(ti.long_batch)
+    finally:
+        signal.signal(signal.SIGINT, old)
+    assert ti.probe() == expected
+    t0 = time.monotonic()
+    with pytest.raises(EngineError, match="timeout of 0.5 s"):
+        simulate_many(ti.level(), ti.LONG, max_time=600, stop_early=False, timeout=0.5)
+    assert time.monotonic() - t0 < 3
+    assert ti.probe() == expected

@@ -9,7 +9,15 @@ extension with ``make native`` (or ``pip install ./native``).
 
 from __future__ import annotations
 
+import os
+import threading
+import time
+from collections import OrderedDict
 from typing import Any
+
+from ..errors import EngineError
+from . import bridge
+from .bridge import MAX_LOADED
 
 try:  # the extension is optional: nothing else in the package needs it
     import vtnative as _vt
@@ -110,11 +118,24 @@ class NativeLevel:
         timeout: float | None = None,
         skip_legality: bool = False,
         rule: str = "chipmunk7",
+        noise: dict[str, float] | None = None,
+        seed: int = 0,
     ) -> dict[str, Any]:
         """The JS core's ``simulate`` result for one placement (the placement rule first,
-        unless ``skip_legality``)."""
+        unless ``skip_legality``); ``noise`` is ``NoiseModel.to_core()``, drawn from ``seed``."""
         return self._lv.simulate(
-            tool, float(pos[0]), float(pos[1]), max_time, stop_early, path, final_state, timeout, skip_legality, rule
+            tool,
+            float(pos[0]),
+            float(pos[1]),
+            max_time,
+            stop_early,
+            path,
+            final_state,
+            timeout,
+            skip_legality,
+            rule,
+            noise,
+            seed,
         )
 
     def check(self, tool: str, pos, rule: str = "chipmunk7") -> dict[str, Any]:
@@ -128,3 +149,118 @@ class NativeLevel:
     def time(self, tool: str | None, pos=(0.0, 0.0), max_time: float = 20.0, repeat: int = 1) -> list[float]:
         """Seconds of each of ``repeat`` runs, timed inside the extension."""
         return self._lv.time(tool, float(pos[0]), float(pos[1]), max_time, repeat)
+
+
+def supports(payload: dict[str, Any]) -> bool:
+    """Whether the native core builds this level (segment shapes are not ported yet)."""
+    objects = (payload.get("world") or {}).get("objects") or {}
+    return _vt is not None and all(o.get("type") != "Segment" for o in objects.values())
+
+
+def _what(job: dict[str, Any]) -> str:
+    tool = job.get("tool")
+    if tool is None:
+        return "no action"
+    x, y = job["pos"]
+    return f"{tool} at ({x:g},{y:g})"
+
+
+class NativeEngine:
+    """The native core behind the node worker's request interface: ``simulate`` and ``legal``
+    run in this process (the GIL released while stepping), anything else -- and any level the
+    native core cannot build -- goes to the node worker. Errors, timeouts and interrupts keep
+    the worker's contract: a failure is an :class:`EngineError` naming the request and the
+    placement, a timeout ends the request within 16 world steps, a signal handler's exception
+    (KeyboardInterrupt) propagates from the running step, and nothing is left half done."""
+
+    def __init__(self) -> None:
+        self._levels: OrderedDict[str, Any] = OrderedDict()
+        self._lock = threading.Lock()
+        self.info = {"engine": _vt.ENGINE if _vt is not None else None}
+
+    def _level(self, key: str, payload: dict[str, Any]):
+        with self._lock:
+            lv = self._levels.get(key)
+            if lv is None:
+                lv = _vt.Level(native_spec(payload))
+                if len(self._levels) >= MAX_LOADED:
+                    self._levels.popitem(last=False)
+                self._levels[key] = lv
+            else:
+                self._levels.move_to_end(key)
+            return lv
+
+    def request(
+        self,
+        op: str,
+        level_key: str | None = None,
+        level_dict: dict | None = None,
+        *,
+        timeout: float | None = None,
+        **payload: Any,
+    ) -> dict[str, Any]:
+        if op not in ("simulate", "legal") or level_dict is None or not supports(level_dict):
+            return bridge.engine().request(op, level_key, level_dict, timeout=timeout, **payload)
+        jobs = payload["jobs"]
+        what = bridge.describe_request({"op": op, "jobs": jobs})
+        deadline = None if timeout is None else time.monotonic() + timeout
+        lv = self._level(level_key, level_dict)
+        out = []
+        for i, job in enumerate(jobs):
+            x, y = job["pos"]
+            try:
+                if op == "legal":
+                    out.append(lv.check(job["tool"], float(x), float(y), payload.get("rule") or "chipmunk7"))
+                    continue
+                o = payload.get("options") or {}
+                left = None
+                if deadline is not None:
+                    left = deadline - time.monotonic()
+                    if left <= 0:
+                        raise TimeoutError
+                out.append(
+                    lv.simulate(
+                        job["tool"],
+                        float(x),
+                        float(y),
+                        float(o.get("maxTime", 20.0)),
+                        bool(o.get("stopEarly", True)),
+                        bool(o.get("recordPath", False)),
+                        o.get("finalState", True) is not False,
+                        left,
+                        bool(o.get("skipLegality", False)),
+                        o.get("legality") or "chipmunk7",
+                        job.get("noise"),
+                        int(job.get("seed") or 0),
+                    )
+                )
+            except TimeoutError:
+                raise EngineError(f"{what} took longer than the timeout of {timeout:g} s") from None
+            except (ValueError, RuntimeError) as e:
+                raise EngineError(f"{what} failed in the native core: placement {i} ({_what(job)}): {e}") from None
+        return {"ok": True, "results": out}
+
+    def close(self) -> None:
+        with self._lock:
+            self._levels.clear()
+
+
+_native: NativeEngine | None = None
+_native_pid: int | None = None
+_native_lock = threading.Lock()
+
+
+def engine():
+    """The engine simulations run on: the native core when the extension is built (and
+    ``VT_ENGINE`` is not ``node``), else the node worker (:func:`bridge.engine`)."""
+    global _native, _native_pid
+    choice = os.environ.get("VT_ENGINE", "")
+    if choice == "node" or _vt is None:
+        if choice == "native":
+            raise EngineError("VT_ENGINE=native, but the native extension vtnative is not built (make native)")
+        return bridge.engine()
+    with _native_lock:
+        if _native is None or _native_pid != os.getpid():
+            _native = NativeEngine()
+            _native_pid = os.getpid()
+        return _native

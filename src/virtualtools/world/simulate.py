@@ -20,6 +20,7 @@ from ..errors import EngineError, PlacementError
 from .bridge import engine
 from .executors import resolve_executor
 from .level import Level
+from .native import engine as core_engine
 from .noise import NoiseModel
 from .outcome import IllegalReason, Legality, Outcome
 
@@ -103,7 +104,7 @@ def core_options(max_time: float, stop_early: bool, record_path: bool, final_sta
 def run_chunk(payload: tuple[str, dict, list[dict], dict, float | None]) -> list[dict]:
     """One chunk in whichever process runs it; the level is prepared once per worker."""
     key, level_dict, jobs, options, timeout = payload
-    reply = engine().request(
+    reply = core_engine().request(
         "simulate", level_key=key, level_dict=level_dict, jobs=jobs, options=options, timeout=timeout
     )
     return reply["results"]
@@ -235,7 +236,7 @@ def check_many(
     try:
         for i in range(0, len(jobs), 4 * MAX_CHUNK):
             batch = jobs[i : i + 4 * MAX_CHUNK]
-            reply = engine().request("legal", key, d, jobs=batch, rule=rule, timeout=timeout)
+            reply = core_engine().request("legal", key, d, jobs=batch, rule=rule, timeout=timeout)
             out += [
                 Legality(r["legal"], IllegalReason(r["reason"]) if r["reason"] else None, r["object"])
                 for r in reply["results"]
