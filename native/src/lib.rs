@@ -1,17 +1,25 @@
-//! vtnative: a native port of the Virtual Tools JS core's physics (chipmunk-js 6.1.1 as the
-//! core runs it), reproducing its trajectories bit for bit. This first step ports the stepping
-//! only (no rules, no noise); see docs/native.md.
+//! vtnative: a native port of the Virtual Tools JS core (chipmunk-js 6.1.1 as the core runs
+//! it, and the game's rules on top), reproducing its outcomes bit for bit; see native/README.md.
 
 pub mod cp;
+pub mod cp7;
+pub mod geometry;
+pub mod legality;
+pub mod noise;
+pub mod rng;
+pub mod rules;
 pub mod scene;
 pub mod trig;
 
 #[cfg(feature = "python")]
 mod python {
-    use crate::scene::{self, Kind, Level, Obj};
+    use crate::legality;
+    use crate::rules;
+    use crate::scene::{self, GCond, Kind, Level, Obj};
     use pyo3::exceptions::PyValueError;
     use pyo3::prelude::*;
     use pyo3::types::{PyDict, PyList};
+    use std::time::Instant;
 
     fn err(e: String) -> PyErr {
         PyValueError::new_err(e)
@@ -64,6 +72,8 @@ mod python {
     #[pyclass(name = "Level", module = "vtnative", frozen)]
     struct PyLevel {
         level: Level,
+        /// the placement rules' view of the level, built on first use
+        rules: std::sync::OnceLock<Result<legality::Rules, String>>,
     }
 
     type Row = (String, f64, f64, f64, f64, f64, f64);
@@ -80,6 +90,12 @@ mod python {
     }
 
     impl PyLevel {
+        fn check_one(&self, tool: &str, x: f64, y: f64, rule: &str) -> PyResult<legality::Legality> {
+            let rules =
+                self.rules.get_or_init(|| legality::Rules::new(&self.level)).as_ref().map_err(|e| err(e.clone()))?;
+            rules.check(&self.level, tool, x, y, rule).map_err(err)
+        }
+
         fn world(&self, tool: Option<&str>, x: f64, y: f64) -> PyResult<scene::World> {
             let polys = match tool {
                 Some(t) => Some(scene::tool_polys(&self.level, t, x, y).map_err(err)?),
@@ -104,16 +120,158 @@ mod python {
                 tools.push((k.extract::<String>()?, v.extract::<Vec<Vec<f64>>>()?));
             }
             let defaults: Bound<'_, PyDict> = get(spec, "defaults")?;
+            let gcond = match spec.get_item("gcond")? {
+                Some(g) if !g.is_none() => {
+                    let g = g.downcast::<PyDict>()?;
+                    let opt = |k: &str| -> PyResult<Option<String>> {
+                        match g.get_item(k)? {
+                            Some(v) if !v.is_none() => Ok(Some(v.extract()?)),
+                            _ => Ok(None),
+                        }
+                    };
+                    let list = |k: &str| -> PyResult<Vec<String>> {
+                        match g.get_item(k)? {
+                            Some(v) if !v.is_none() => v.extract(),
+                            _ => Ok(Vec::new()),
+                        }
+                    };
+                    Some(GCond {
+                        kind: opt("type")?.unwrap_or_default(),
+                        goal: opt("goal")?.unwrap_or_else(|| "undefined".into()),
+                        obj: opt("obj")?,
+                        objlist: list("objlist")?,
+                        exclusions: list("exclusions")?,
+                        duration: get(g, "duration")?,
+                    })
+                }
+                _ => None,
+            };
             Ok(PyLevel {
                 level: Level {
                     objects,
                     blocks: get(spec, "blocks")?,
+                    block_names: get(spec, "block_names")?,
                     tools,
                     gravity: get(spec, "gravity")?,
                     friction: get(&defaults, "friction")?,
                     elasticity: get(&defaults, "elasticity")?,
+                    gcond,
                 },
+                rules: std::sync::OnceLock::new(),
             })
+        }
+
+        /// One placement as the JS core's `simulate` runs it (tool None: nothing placed), with
+        /// the options of an engine request; returns the core's result as a dict. The GIL is
+        /// released while stepping; every 16 world steps the run checks for a pending signal
+        /// (KeyboardInterrupt) and for `deadline` (seconds of time.monotonic-like clock from
+        /// now, raising TimeoutError).
+        #[pyo3(signature = (tool, x, y, max_time=20.0, stop_early=true, record_path=false, final_state=true, timeout=None, skip_legality=false, rule="chipmunk7", noise=None, seed=0))]
+        #[allow(clippy::too_many_arguments)]
+        fn simulate<'py>(
+            &self,
+            py: Python<'py>,
+            tool: Option<&str>,
+            x: f64,
+            y: f64,
+            max_time: f64,
+            stop_early: bool,
+            record_path: bool,
+            final_state: bool,
+            timeout: Option<f64>,
+            skip_legality: bool,
+            rule: &str,
+            noise: Option<&Bound<'py, PyDict>>,
+            seed: u32,
+        ) -> PyResult<Bound<'py, PyDict>> {
+            if !(max_time > 0.0 && max_time <= rules::MAX_TIME) {
+                return Err(err(format!("maxTime must be in (0, 600] world seconds, got {max_time}")));
+            }
+            if let (Some(t), false) = (tool, skip_legality) {
+                let l = self.check_one(t, x, y, rule)?;
+                if !l.legal {
+                    let d = PyDict::new(py);
+                    d.set_item("legal", false)?;
+                    d.set_item("reason", l.reason)?;
+                    d.set_item("blocker", l.object)?;
+                    d.set_item("success", false)?;
+                    return Ok(d);
+                }
+            }
+            let opts = rules::Options { max_time, stop_early, record_path, final_state };
+            let polys = match tool {
+                Some(t) => Some(scene::tool_polys(&self.level, t, x, y).map_err(err)?),
+                None => None,
+            };
+            let (mut world, mut goal) = match noise {
+                None => rules::prepare(&self.level, &self.level.objects, polys.as_deref()).map_err(err)?,
+                Some(nd) => {
+                    let f = |k: &str| -> PyResult<f64> {
+                        match nd.get_item(k)? {
+                            Some(v) if !v.is_none() => v.extract(),
+                            _ => Ok(0.0),
+                        }
+                    };
+                    let nz = crate::noise::Noise {
+                        collision_direction: f("collision_direction")?,
+                        collision_elasticity: f("collision_elasticity")?,
+                        position_static: f("position_static")?,
+                        position_moving: f("position_moving")?,
+                        gravity: f("gravity")?,
+                        object_density: f("object_density")?,
+                        object_friction: f("object_friction")?,
+                        object_elasticity: f("object_elasticity")?,
+                    };
+                    let mut rng = crate::rng::Rng::new(seed);
+                    let g = crate::noise::gravity_factor(&nz, &mut rng);
+                    let (mut world, goal) = if nz.position_static > 0.0 || nz.position_moving > 0.0 {
+                        let (objs, tool) =
+                            crate::noise::perturb_positions(&self.level.objects, polys.as_deref(), &nz, &mut rng)
+                                .map_err(err)?;
+                        rules::prepare(&self.level, &objs, tool.as_deref()).map_err(err)?
+                    } else {
+                        rules::prepare(&self.level, &self.level.objects, polys.as_deref()).map_err(err)?
+                    };
+                    crate::noise::apply_noise(&mut world, &nz, rng, g);
+                    (world, goal)
+                }
+            };
+            let deadline = timeout.map(|t| Instant::now() + std::time::Duration::from_secs_f64(t));
+            let out = py.allow_threads(|| {
+                rules::run(&mut world, &mut goal, &opts, || {
+                    if let Some(d) = deadline {
+                        if Instant::now() > d {
+                            return Err("TIMEOUT".into());
+                        }
+                    }
+                    Python::with_gil(|py| py.check_signals()).map_err(|e| {
+                        INTERRUPT.with(|c| *c.borrow_mut() = Some(e));
+                        "INTERRUPT".to_string()
+                    })
+                })
+            });
+            let out = match out {
+                Ok(o) => o,
+                Err(e) if e == "INTERRUPT" => {
+                    return Err(INTERRUPT.with(|c| c.borrow_mut().take()).unwrap_or_else(|| err(e)));
+                }
+                Err(e) if e == "TIMEOUT" => {
+                    return Err(pyo3::exceptions::PyTimeoutError::new_err("the simulation ran past its timeout"));
+                }
+                Err(e) => return Err(err(e)),
+            };
+            outcome_dict(py, &out)
+        }
+
+        /// legality.js `checkPlacement`: {legal, reason, object}.
+        #[pyo3(signature = (tool, x, y, rule="chipmunk7"))]
+        fn check<'py>(&self, py: Python<'py>, tool: &str, x: f64, y: f64, rule: &str) -> PyResult<Bound<'py, PyDict>> {
+            let l = self.check_one(tool, x, y, rule)?;
+            let d = PyDict::new(py);
+            d.set_item("legal", l.legal)?;
+            d.set_item("reason", l.reason)?;
+            d.set_item("object", l.object)?;
+            Ok(d)
         }
 
         /// Steps the level with `tool` placed at (x, y) (None: nothing placed) for `max_time`
@@ -163,6 +321,38 @@ mod python {
                 Ok(out)
             })
         }
+    }
+
+    thread_local! {
+        static INTERRUPT: std::cell::RefCell<Option<PyErr>> = const { std::cell::RefCell::new(None) };
+    }
+
+    fn outcome_dict<'py>(py: Python<'py>, o: &rules::RunOutcome) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("legal", true)?;
+        d.set_item("reason", py.None())?;
+        d.set_item("success", o.success)?;
+        d.set_item("time", o.time)?;
+        // JSON has no infinity: the core's reply carries null
+        if o.min_distance.is_finite() {
+            d.set_item("min_distance", o.min_distance)?;
+        } else {
+            d.set_item("min_distance", py.None())?;
+        }
+        d.set_item("steps", o.steps)?;
+        d.set_item("stopped_early", o.stopped_early)?;
+        if let Some(f) = &o.final_state {
+            let rows: Vec<(String, f64, f64, f64)> = f.clone();
+            d.set_item("final", rows)?;
+        }
+        if let Some((names, frames)) = &o.path {
+            let p = PyDict::new(py);
+            p.set_item("names", names.clone())?;
+            let fr: Vec<Vec<Vec<f64>>> = frames.iter().map(|b| b.iter().map(|s| s.to_vec()).collect()).collect();
+            p.set_item("frames", fr)?;
+            d.set_item("path", p)?;
+        }
+        Ok(d)
     }
 
     #[pymodule]
