@@ -50,6 +50,7 @@ COMMAND_MODULES = [
     "virtualtools.experiment.command",
     "virtualtools.experiment.fit_command",
     "virtualtools.experiment.sweep_command",
+    "virtualtools.experiment.reproduce_command",
     "virtualtools.analysis.command",
     "virtualtools.levels.command",
     "virtualtools.agents.command",

@@ -322,4 +322,6 @@ class ParamTune:
             estimate = post.mean
             return with_psi(level, keys, estimate), post.simulations
 
-        run_ssup(env, cfg, rng, executor=self.executor, learn=learn)
+        # Only the refit's batches (chains x mh_sims) go to the executor: planning's batches are
+        # n_sims (4) simulations, too small to gain from another process.
+        run_ssup(env, cfg, rng, learn=learn)

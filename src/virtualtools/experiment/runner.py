@@ -57,6 +57,9 @@ class Job:
     index: int
     seed: int
     attempts: int
+    # Where a run's own batches go (parameter tuning's refit): None, this process; "ray", nested
+    # tasks on the cluster the run is on; an executor object, when runs are played here.
+    inner: Any = None
 
 
 def versions() -> dict[str, str]:
@@ -75,8 +78,9 @@ def versions() -> dict[str, str]:
     }
 
 
-def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "config") -> Any:
-    """The agent called ``name`` with ``config`` (SSUP parameters; the fitted ones where absent)."""
+def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "config", executor: Any = None) -> Any:
+    """The agent called ``name`` with ``config`` (SSUP parameters; the fitted ones where absent).
+    ``executor`` runs parameter tuning's refit batches (the other agents' runs are one job each)."""
     if name == "guessing":
         if config:
             raise AgentError(f"{source}: the guessing agent takes no parameters, got {sorted(config)}")
@@ -84,7 +88,7 @@ def make_agent(name: str, config: dict[str, Any] | None = None, source: str = "c
     if name == "paramtune":
         from ..agents.paramtune import ParamTune, split_config
 
-        return ParamTune(*split_config(dict(config or {}), source))
+        return ParamTune(*split_config(dict(config or {}), source), executor=executor)
     if name == "dqn":
         from ..agents.dqn import DQNAgent  # torch is imported only here
 
@@ -166,7 +170,7 @@ def check_playable(agent: str, trial: str, level: Level) -> None:
 
 def run_job(job: Job) -> str:
     """One run, as the CSV text of its rows (in whichever process runs it)."""
-    agent = make_agent(job.agent, job.config)
+    agent = make_agent(job.agent, job.config, executor=job.inner)
     attempts = play(agent, job.level, job.seed, max_attempts=job.attempts + 1)
     solved = next((k for k, a in enumerate(attempts[: job.attempts], 1) if a.success), None)
     total = solved if solved is not None else job.attempts + 1
@@ -217,9 +221,14 @@ def run_sweep(
     executor: Any = None,
     resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    inner: Any = None,
 ) -> int:
     """Play ``runs`` runs of ``agent`` on each level and append them to ``out``; returns how
-    many runs were played now. ``progress(done, total)`` is called after each run."""
+    many runs were played now. ``progress(done, total)`` is called after each run.
+
+    ``inner``: where the batches inside a run go (parameter tuning's refit, 5 chains x 20
+    simulations per MH iteration): ``"ray"`` for nested tasks when ``executor`` is Ray, or an
+    executor for runs played in this process (``executor`` serial). The file does not change."""
     out = Path(out)
     make_agent(agent, config)  # a bad name or parameter fails here, not in a worker
     for trial, level in levels:
@@ -256,7 +265,7 @@ def run_sweep(
             os.fsync(f.fileno())
     # Run i of every level before run i + 1 of any: a sweep stopped early still scores every level.
     jobs = [
-        Job(agent, dict(config or {}), level, trial, i, run_seed(seed, trial, i), attempts)
+        Job(agent, dict(config or {}), level, trial, i, run_seed(seed, trial, i), attempts, inner)
         for i in range(runs)
         for trial, level in levels
         if (trial, i) not in done

@@ -11,6 +11,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import socket
 import threading
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -79,15 +80,41 @@ class ProcessPool:
             self._pool = None
 
 
-class RayExecutor:
-    """Runs each chunk as a Ray task; ``address`` connects to an existing cluster."""
+class ClusterUnreachable(VirtualToolsError, ConnectionError):
+    """A Ray address that does not answer (the message names it and how long was waited)."""
 
-    def __init__(self, address: str | None = None, num_cpus: int | None = None):
+
+def check_reachable(address: str, timeout: float = 10.0) -> None:
+    """Raise :class:`ClusterUnreachable` unless ``address`` ("HOST:PORT" or "ray://HOST:PORT")
+    accepts a TCP connection within ``timeout`` seconds. ``auto`` and ``local`` are Ray's own
+    lookups and are not probed. A wrong address then fails in seconds: ``ray.init`` itself
+    retries an unanswered address for a minute or more."""
+    if address in ("auto", "local"):
+        return
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise ClusterUnreachable(f"Ray address {address!r}: expected HOST:PORT (or ray://HOST:PORT, auto)")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as e:
+        why = "no answer" if isinstance(e, TimeoutError) else (e.strerror or str(e))
+        raise ClusterUnreachable(
+            f"Ray address {address}: {why} within {timeout:g} s; is the head node started (ray start --head)?"
+        ) from None
+
+
+class RayExecutor:
+    """Runs each chunk as a Ray task; ``address`` connects to an existing cluster (checked to
+    answer within ``connect_timeout`` seconds first)."""
+
+    def __init__(self, address: str | None = None, num_cpus: int | None = None, connect_timeout: float = 10.0):
         try:
             import ray
         except ImportError:
             raise DependencyNotInstalled("the Ray executor needs Ray: pip install 'virtualtools[ray]'") from None
         self._ray = ray
+        if address and not ray.is_initialized():
+            check_reachable(address, connect_timeout)
         if not ray.is_initialized():
             kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": num_cpus}
             ray.init(include_dashboard=False, log_to_driver=False, ignore_reinit_error=True, **kwargs)

@@ -1,0 +1,276 @@
+"""``vtools reproduce``: every model of the paper's Table 1 on the paper's levels, then the report.
+
+The seven rows: SSUP, its three ablations, parameter tuning, DQN + Updating and guessing. A
+*tier* is a declarative plan (:class:`Plan`): runs per level of each model, the DQN's training
+(instances, levels per template, checkpoints) and the guessing grid. ``quick`` is sized from
+measured per-run costs to finish within an hour on a quiet 2-core machine (docs/reproduce.md
+gives the arithmetic); ``paper`` is the paper's size, 250 runs each and 150,000 training
+instances, a cluster job.
+
+Everything goes under one folder, one file per model, so a stopped reproduction resumes model
+by model (``resume``): the sweeps through the runner's own resume (a run file is the same
+however often it was resumed), the DQN's training from its last checkpoint, the guessing grid
+skipped once written. Because the runner plays run i of every level before run i + 1, a tier
+with more runs continues a smaller one's files (its first runs are the smaller tier's).
+
+    OUT/runs/<model>.csv (+ .meta.json)   the run files, the published model-file format
+    OUT/runs/guessing_stats.csv           the exact guessing rates (published format)
+    OUT/dqn/model.pt (+ .stepN.pt, .log.csv, .val.csv, .png)   the DQN's training (Fig. 9A)
+    OUT/report/                           vtools report on these files (Table 1 beside the paper's)
+    OUT/reproduce.json, OUT/REPRODUCE.md  the plan, each stage's wall time, the section 5 checks
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from ..errors import VirtualToolsError
+from ..world import Level
+from ..world.executors import resolve_executor
+from .runner import load_levels, versions
+
+# Table 1's rows, in the paper's order of section 5 (the report keeps this order).
+MODELS = ("ssup", "prior_sim", "prior_update", "sim_update", "paramtune", "dqn", "guessing")
+LABELS = {
+    "ssup": "SSUP",
+    "prior_sim": "Prior + Simulator",
+    "prior_update": "Prior + Updating",
+    "sim_update": "Simulator + Updating",
+    "paramtune": "Parameter tuning",
+    "dqn": "DQN + Updating",
+    "guessing": "Guessing",
+}
+# The authors' model files (tool-games/data/original_levels/models), by our model names.
+PUBLISHED = {
+    "ssup": "ssup_full",
+    "prior_sim": "ablations_pri_phys",
+    "prior_update": "ablations_pri_mem",
+    "sim_update": "ablations_phys_mem",
+    "paramtune": "altmod_param_learn",
+    "dqn": "altmod_dqn",
+    "guessing": "guessing_stats",
+}
+SWEPT = tuple(m for m in MODELS if m != "guessing")  # models played by the runner
+
+
+class ReproduceError(VirtualToolsError, ValueError):
+    """A reproduction that cannot start or resume: the message says what and where."""
+
+
+@dataclass(frozen=True)
+class DQNTraining:
+    """How the DQN of DQN + Updating is trained (S3.1; ``vtools train-dqn``'s options)."""
+
+    steps: int
+    train_levels: int  # per template: seeds 0 .. train_levels - 1
+    val_levels: int  # per template: seeds val_start ..
+    val_start: int = 900
+    templates: tuple[str, ...] = ("Basic", "Catapult", "Shafts", "Table", "Towers")
+    checkpoint_every: int = 10_000
+    epoch: int = 1000
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A tier: what ``vtools reproduce`` plays. ``runs`` holds runs per level for each played
+    model; ``guessing_runs`` sampled guessing runs per level beside the exact rates (0: none)."""
+
+    tier: str
+    runs: Mapping[str, int]
+    dqn: DQNTraining
+    guessing_step: int = 10
+    guessing_runs: int = 0
+    models: tuple[str, ...] = MODELS
+    seed: int = 0
+    replicates: int = 1000
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["runs"] = dict(self.runs)
+        return d
+
+
+TIERS: dict[str, Plan] = {
+    # Sized from per-run costs measured on this 2-core machine, anchored to the quiet SSUP
+    # figure (docs/reproduce.md, "The quick tier"): about 40 minutes of a 60-minute budget.
+    "quick": Plan(
+        tier="quick",
+        runs={"ssup": 10, "prior_sim": 10, "prior_update": 10, "sim_update": 10, "paramtune": 1, "dqn": 10},
+        dqn=DQNTraining(steps=6000, train_levels=20, val_levels=4, checkpoint_every=2000, epoch=250),
+        guessing_step=20,
+        guessing_runs=10,
+    ),
+    # The paper: 250 runs per level and model (§4), the DQN trained for 150,000 instances on
+    # 900 levels of each of its five templates, validated on 100 (§5.2, S3).
+    "paper": Plan(
+        tier="paper",
+        runs=dict.fromkeys(SWEPT, 250),
+        dqn=DQNTraining(steps=150_000, train_levels=900, val_levels=100),
+        guessing_step=10,
+        guessing_runs=250,
+    ),
+}
+
+
+def make_plan(
+    tier: str,
+    *,
+    runs: int | None = None,
+    models: Sequence[str] | None = None,
+    dqn_steps: int | None = None,
+    dqn_levels: int | None = None,
+    dqn_templates: Sequence[str] | None = None,
+    guessing_step: int | None = None,
+    replicates: int | None = None,
+) -> Plan:
+    """The tier's plan with the given overrides: ``runs`` for every played model, ``models`` a
+    subset of :data:`MODELS`, ``dqn_steps`` training instances, ``dqn_levels`` training levels
+    per template (validation: a fifth of it, at least 1), ``dqn_templates`` the generators."""
+    if tier not in TIERS:
+        raise ReproduceError(f"unknown tier {tier!r}; use one of {sorted(TIERS)}")
+    plan = TIERS[tier]
+    if models is not None:
+        unknown = [m for m in models if m not in MODELS]
+        if unknown or not models:
+            raise ReproduceError(f"unknown model(s) {unknown or models}; the models of Table 1 are {list(MODELS)}")
+        plan = replace(plan, models=tuple(m for m in MODELS if m in models))
+    if runs is not None:
+        if runs < 1:
+            raise ReproduceError(f"runs per level must be at least 1, got {runs}")
+        plan = replace(plan, runs=dict.fromkeys(plan.runs, runs), guessing_runs=runs if plan.guessing_runs else 0)
+    dqn = plan.dqn
+    if dqn_steps is not None:
+        every = min(dqn.checkpoint_every, max(1, dqn_steps // 2))
+        dqn = replace(dqn, steps=dqn_steps, checkpoint_every=every, epoch=min(dqn.epoch, dqn_steps))
+    if dqn_levels is not None:
+        dqn = replace(dqn, train_levels=dqn_levels, val_levels=max(1, dqn_levels // 5))
+    if dqn_templates is not None:
+        dqn = replace(dqn, templates=tuple(dqn_templates))
+    plan = replace(plan, dqn=dqn)
+    if guessing_step is not None:
+        plan = replace(plan, guessing_step=guessing_step)
+    if replicates is not None:
+        plan = replace(plan, replicates=replicates)
+    return plan
+
+
+@dataclass
+class Outcome:
+    """What a reproduction wrote: the files per model, the report, each stage's seconds."""
+
+    out: Path
+    files: dict[str, Path]
+    report: Any = None
+    seconds: dict[str, float] = field(default_factory=dict)
+    played: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def summary(self) -> Path:
+        return self.out / "REPRODUCE.md"
+
+
+Progress = Callable[[str, int, int], None]  # (stage, done, total)
+
+
+def run_file(out: Path, model: str) -> Path:
+    """Where ``model``'s run file of a reproduction in ``out`` lives."""
+    return out / "runs" / f"{model}.csv"
+
+
+def published_files(folder: str | Path, models: Sequence[str] = MODELS) -> dict[str, Path]:
+    """The authors' model files in ``folder`` for ``models``, named for the report
+    (``<file stem>_published``, which the report matches to the paper's rows)."""
+    d = Path(folder)
+    if not d.is_dir():
+        raise ReproduceError(f"--published {d}: no such folder (the authors' model files, e.g. ssup_full.csv)")
+    found = {f"{PUBLISHED[m]}_published": d / f"{PUBLISHED[m]}.csv" for m in models}
+    found = {k: p for k, p in found.items() if p.is_file()}
+    if not found:
+        names = ", ".join(f"{PUBLISHED[m]}.csv" for m in models)
+        raise ReproduceError(f"--published {d}: none of the authors' model files ({names}) is there")
+    return found
+
+
+def _check_humans(humans: str | Path) -> Path:
+    p = Path(humans)
+    if not p.is_file():
+        raise ReproduceError(f"--humans {p}: no such file (people's placements, FullGameSuccessData.csv)")
+    return p
+
+
+def reproduce(
+    levels: Sequence[str | Path],
+    humans: str | Path,
+    out: str | Path,
+    plan: Plan,
+    *,
+    executor: Any = None,
+    resume: bool = False,
+    published: str | Path | None = None,
+    progress: Progress | None = None,
+    command: str = "",
+) -> Outcome:
+    """Play every model of ``plan`` on ``levels``, score them against ``humans`` and write the
+    report (module docstring for the layout). ``executor`` plays the runs (serial, pool, an
+    int, ray or an executor object); a run's file is the same on every executor."""
+    from .reproduce_stages import guessing_stage, report_stage, sweep_stage, train_stage
+    from .reproduce_summary import write_summary
+
+    humans = _check_humans(humans)
+    extra = published_files(published, plan.models) if published is not None else {}
+    out = Path(out)
+    lv: list[tuple[str, Level]] = load_levels(levels)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    record = out / "reproduce.json"
+    old = json.loads(record.read_text()) if record.exists() else {}
+    if old and not resume:
+        raise ReproduceError(f"{out} holds a reproduction ({record.name}); pass --resume to continue it")
+    ex = resolve_executor(executor)
+    result = Outcome(out, {}, seconds=dict(old.get("seconds", {})))
+    say = progress or (lambda stage, done, total: None)
+
+    def timed(stage: str, fn: Callable[[], Any]) -> Any:
+        t0 = time.monotonic()
+        value = fn()
+        # A resumed stage adds its time to what the earlier sessions spent on it.
+        result.seconds[stage] = round(result.seconds.get(stage, 0.0) + time.monotonic() - t0, 1)
+        _write_record(record, plan, result, command)
+        return value
+
+    _write_record(record, plan, result, command)
+    for model in plan.models:
+        if model == "guessing":
+            result.files["guessing"] = timed("guessing", lambda: guessing_stage(lv, out, plan, ex, resume, say))
+            if plan.guessing_runs:
+                path, k = run_file(out, "guessing"), plan.guessing_runs
+                played = timed(
+                    "guessing_runs", lambda p=path, k=k: sweep_stage("guessing", lv, k, p, plan, ex, resume, say)
+                )
+                result.files["guessing_runs"], result.played["guessing_runs"] = path, played
+            continue
+        config = None
+        if model == "dqn":
+            config = {"model": timed("dqn_training", lambda: train_stage(out, plan, ex, resume, say))}
+        path = run_file(out, model)
+
+        def sweep(m: str = model, c: dict | None = config, p: Path = path) -> int:
+            return sweep_stage(m, lv, plan.runs[m], p, plan, ex, resume, say, c)
+
+        result.files[model], result.played[model] = path, timed(model, sweep)
+    result.report = timed("report", lambda: report_stage(humans, result.files, extra, levels, out, plan, say))
+    write_summary(result, plan, command)
+    return result
+
+
+def _write_record(path: Path, plan: Plan, result: Outcome, command: str) -> None:
+    data = {"command": command, "plan": plan.to_dict(), "seconds": result.seconds, "versions": versions()}
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    os.replace(tmp, path)
