@@ -50,12 +50,12 @@ def _sweep_runs(model: str) -> pd.DataFrame | None:
     return df.groupby(["Trial", "Idx"]).agg(sims=("Simulations", "max"), total=("TotalAttempts", "max"))
 
 
-def _play(name: str, level, trial: str, runs: int, agent=None) -> tuple[list[float], list[int], list[int]]:
+def _play(name: str, level, trial: str, runs: int, agent=None, attempts: int = 11) -> tuple[list, list, list]:
     times, sims, places = [], [], []
     for i in range(runs):
         a = agent if agent is not None else make_agent(name)
         t0 = time.perf_counter()
-        att = play(a, level, run_seed(0, trial, i), max_attempts=11)
+        att = play(a, level, run_seed(0, trial, i), max_attempts=attempts)
         times.append(time.perf_counter() - t0)
         sims.append(att[-1].simulations)
         places.append(len(att))
@@ -66,7 +66,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=2)
     ap.add_argument("--levels", default="Basic,Catapult,Chaining,Launch_A,Unsupport")
-    ap.add_argument("--paramtune-levels", default="Basic")
+    ap.add_argument("--paramtune-levels", default="Catapult,Chaining")
+    ap.add_argument("--paramtune-attempts", type=int, default=3, help="placements per run (a refit after each failure)")
     ap.add_argument("--dqn-steps", type=int, default=200)
     ap.add_argument("--skip", default="", help="comma-separated models not to measure")
     args = ap.parse_args()
@@ -78,7 +79,7 @@ def main() -> None:
     trial = {n: LAUNCH_SWAP.get(n, n) for n in sample}
     play(make_agent("guessing"), levels[sample[0]], 0, max_attempts=1)  # warm the JS worker
     per_sim: dict[str, float] = {}
-    for model in [m for m in (*FAMILY, "guessing") if m not in skip]:
+    for model in [m for m in (*FAMILY, "guessing") if m not in skip or m == "prior_sim"]:
         t_all, s_all = 0.0, 0
         for n in sample:
             t, s, _ = _play(model, levels[n], trial[n], args.runs)
@@ -96,7 +97,7 @@ def main() -> None:
         for n in args.paramtune_levels.split(","):
             lv = load_level(files[n])
             agent = make_agent("paramtune")
-            t, s, p = _play("paramtune", lv, LAUNCH_SWAP.get(n, n), 1, agent)
+            t, s, p = _play("paramtune", lv, LAUNCH_SWAP.get(n, n), 1, agent, args.paramtune_attempts)
             # the refits' share: 2,100 simulations each (5 chains x 21 batches x 20)
             k = len(agent.history)
             refits += k

@@ -155,3 +155,21 @@ def test_a_pool_computes_the_same_likelihoods_as_this_process():
     finally:
         pool.close()
     assert np.array_equal(serial, pooled) and lik.simulations == 9
+
+
+def test_the_refit_batched_on_a_pool_writes_the_serial_file(tmp_path):
+    """The refit's batches (chains x mh_sims) spread over a pool's workers while the runs are
+    played in this process (the runner's ``inner``): the same file as a serial sweep."""
+    from virtualtools.world.executors import ProcessPool
+
+    save_level(ball_on_shelf(), tmp_path / "Shelf.json")
+    levels = load_levels([tmp_path / "Shelf.json"])
+    run_sweep("paramtune", levels, 2, tmp_path / "serial.csv", config=TINY, seed=1, attempts=3)
+    pool = ProcessPool(2)
+    try:
+        run_sweep("paramtune", levels, 2, tmp_path / "pool.csv", config=TINY, seed=1, attempts=3, inner=pool)
+    finally:
+        pool.close()
+    serial = (tmp_path / "serial.csv").read_bytes()
+    assert serial.count(b"\n") > 3  # some run failed a placement, so a refit ran
+    assert (tmp_path / "pool.csv").read_bytes() == serial

@@ -93,10 +93,26 @@ def _on(net: QNet, tensors: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, ...
     return tuple(x.to(dev) for x in tensors)
 
 
-def batch_loss(net: QNet, inputs: list, rows: np.ndarray) -> torch.Tensor:
+class LevelImages:
+    """The training levels' images stacked once, as uint8 tensors: a batch is then an index
+    into them, not 32 images stacked and converted again at every step. The floats a batch
+    gets are the same as :func:`to_tensors`'s."""
+
+    def __init__(self, inputs: Sequence, device: str | torch.device = "cpu"):
+        screens, tools = (torch.from_numpy(np.stack([getattr(i, k) for i in inputs])) for k in ("screen", "tools"))
+        self.screens, self.tools = screens.to(device), tools.to(device)
+
+    def batch(self, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+        """The levels ``idx`` as float tensors in [0, 1], on the images' device."""
+        i = torch.from_numpy(np.asarray(idx, dtype=np.int64)).to(self.screens.device)
+        return self.screens[i].float() / 255.0, self.tools[i].float() / 255.0
+
+
+def batch_loss(net: QNet, inputs: list | LevelImages, rows: np.ndarray) -> torch.Tensor:
     """Mean squared error of both heads against the observed rewards of replay ``rows``
     ((level index, tool, cell, reward) each): the tool head's value of the tool used and the
-    position head's value of the cell used both regress to the reward (dqn.py, note 4)."""
+    position head's value of the cell used both regress to the reward (dqn.py, note 4).
+    ``inputs``: the training levels' inputs, or their :class:`LevelImages`."""
     idx = rows[:, 0].astype(int)
     tools, cells, target = _on(
         net,
@@ -106,7 +122,8 @@ def batch_loss(net: QNet, inputs: list, rows: np.ndarray) -> torch.Tensor:
             torch.from_numpy(rows[:, 3]).float(),
         ),
     )
-    qt, qp = net(*_on(net, to_tensors([inputs[i] for i in idx])))
+    images = inputs.batch(idx) if isinstance(inputs, LevelImages) else to_tensors([inputs[i] for i in idx])
+    qt, qp = net(*_on(net, images))
     ar = torch.arange(len(rows), device=qt.device)
     return 0.5 * (((qt[ar, tools] - target) ** 2).mean() + ((qp[ar, cells] - target) ** 2).mean())
 
@@ -166,6 +183,7 @@ def _train(train_levels, val_levels, cfg, out, info, progress, device, init) -> 
     opt = torch.optim.RMSprop(net.parameters(), lr=cfg.lr)
     tr = [level_input(lv) for lv in train_levels]
     va = [level_input(lv) for lv in val_levels]
+    images = LevelImages(tr, device)  # drawn once (level_input), stacked once
     names = sorted({template_of(i.level) for i in tr})
     # Replay: (level index, tool, cell, reward), a ring of cfg.buffer rows.
     buf = np.zeros((cfg.buffer, 4))
@@ -202,7 +220,7 @@ def _train(train_levels, val_levels, cfg, out, info, progress, device, init) -> 
                 t, c = random_action(inp.legal, rng)
             else:
                 with torch.no_grad():
-                    qt, qp = net(*_on(net, inp.tensors()))
+                    qt, qp = net(*images.batch([k]))
                 t, c = greedy(qt[0].cpu().numpy(), qp[0].cpu().numpy(), inp.legal)
             o = simulate(inp.level, *inp.action(t, c))
             r = float(reward(inp.level, o))
@@ -211,7 +229,7 @@ def _train(train_levels, val_levels, cfg, out, info, progress, device, init) -> 
             ep_rewards[template_of(inp.level)].append(r)
             # One gradient step on a batch from the buffer (note 4 of dqn.py: the target is r).
             rows = buf[rng.integers(min(n_buf, cfg.buffer), size=cfg.batch_size)]
-            loss = batch_loss(net, tr, rows)
+            loss = batch_loss(net, images, rows)
             opt.zero_grad()
             loss.backward()
             opt.step()

@@ -98,11 +98,12 @@ class Plan:
 
 
 TIERS: dict[str, Plan] = {
-    # Sized from per-run costs measured on this 2-core machine, anchored to the quiet SSUP
-    # figure (docs/reproduce.md, "The quick tier"): about 40 minutes of a 60-minute budget.
+    # Sized from per-run costs measured on this 2-core machine, scaled to its quiet speed
+    # (docs/reproduce.md, "The quick tier"): about 45 minutes of a 60-minute budget, most of
+    # it parameter tuning (a refit after every failed placement, 2,100 simulations each).
     "quick": Plan(
         tier="quick",
-        runs={"ssup": 10, "prior_sim": 10, "prior_update": 10, "sim_update": 10, "paramtune": 1, "dqn": 10},
+        runs={"ssup": 10, "prior_sim": 10, "prior_update": 10, "sim_update": 10, "paramtune": 2, "dqn": 10},
         dqn=DQNTraining(steps=6000, train_levels=20, val_levels=4, checkpoint_every=2000, epoch=250),
         guessing_step=20,
         guessing_runs=10,
@@ -170,6 +171,7 @@ class Outcome:
     report: Any = None
     seconds: dict[str, float] = field(default_factory=dict)
     played: dict[str, int] = field(default_factory=dict)
+    executor: dict[str, Any] = field(default_factory=dict)  # its kind and workers, for the record
 
     @property
     def summary(self) -> Path:
@@ -234,6 +236,7 @@ def reproduce(
         raise ReproduceError(f"{out} holds a reproduction ({record.name}); pass --resume to continue it")
     ex = resolve_executor(executor)
     result = Outcome(out, {}, seconds=dict(old.get("seconds", {})))
+    result.executor = {"kind": type(ex).__name__, "workers": int(getattr(ex, "workers", 1))}
     say = progress or (lambda stage, done, total: None)
 
     def timed(stage: str, fn: Callable[[], Any]) -> Any:
@@ -270,7 +273,13 @@ def reproduce(
 
 
 def _write_record(path: Path, plan: Plan, result: Outcome, command: str) -> None:
-    data = {"command": command, "plan": plan.to_dict(), "seconds": result.seconds, "versions": versions()}
+    data = {
+        "command": command,
+        "plan": plan.to_dict(),
+        "executor": result.executor,
+        "seconds": result.seconds,
+        "versions": versions(),
+    }
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(data, indent=1) + "\n")
     os.replace(tmp, path)

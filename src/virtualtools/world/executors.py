@@ -16,6 +16,7 @@ import threading
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from typing import Any, Protocol
 
 from ..errors import DependencyNotInstalled, EngineError, VirtualToolsError
@@ -103,6 +104,30 @@ def check_reachable(address: str, timeout: float = 10.0) -> None:
         ) from None
 
 
+LOOPBACK = ("127.", "localhost", "[::1]", "::1")
+
+
+@contextmanager
+def _loopback_driver(ray: Any, address: str | None) -> Iterator[None]:
+    """While connecting to a cluster on this machine's loopback address: Ray rewrites a
+    loopback address to the machine's own network address before it connects (so that other
+    nodes could reach it), where a cluster started on 127.0.0.1 (``ray start --head
+    --node-ip-address 127.0.0.1``, ``ray.cluster_utils.Cluster``) does not listen, and the
+    driver then waits on it without end. Ray's switch for single-machine platforms keeps the
+    loopback address for the connection."""
+    host = (address or "").removeprefix("ray://").rpartition(":")[0]
+    if not host.startswith(LOOPBACK):
+        yield
+        return
+    constants = ray._private.ray_constants
+    before = constants.ENABLE_RAY_CLUSTER
+    constants.ENABLE_RAY_CLUSTER = False
+    try:
+        yield
+    finally:
+        constants.ENABLE_RAY_CLUSTER = before
+
+
 class RayExecutor:
     """Runs each chunk as a Ray task; ``address`` connects to an existing cluster (checked to
     answer within ``connect_timeout`` seconds first)."""
@@ -117,7 +142,8 @@ class RayExecutor:
             check_reachable(address, connect_timeout)
         if not ray.is_initialized():
             kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": num_cpus}
-            ray.init(include_dashboard=False, log_to_driver=False, ignore_reinit_error=True, **kwargs)
+            with _loopback_driver(ray, address):
+                ray.init(include_dashboard=False, log_to_driver=False, ignore_reinit_error=True, **kwargs)
         self.workers = int(ray.cluster_resources().get("CPU", 1))
         self._remote: dict[Callable, Any] = {}
 
