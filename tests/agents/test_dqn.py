@@ -197,6 +197,15 @@ def test_train_dqn_command_writes_the_model_logs_and_plot(tmp_path):
     for name in ("m.pt", "m.step20.pt", "m.log.csv", "m.val.csv", "m.png"):
         assert (tmp_path / name).exists(), name
     assert load_checkpoint(out)[1]["templates"] == ["Basic"]
+    # A finished training has nothing to resume; one stopped after its step-20 checkpoint
+    # continues from it with --resume.
+    r = subprocess.run(cmd + small + ["--resume"], env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 1 and "is a finished training" in " ".join(r.stderr.split())
+    out.unlink()
+    r = subprocess.run(cmd + small + ["--resume"], env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert load_checkpoint(out)[1]["steps_done"] == 40
+    assert list(pd.read_csv(tmp_path / "m.log.csv")["step"]) == [20, 40, 40]  # the log appended to
     r = subprocess.run(cmd + small + ["--device", "tpu"], env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--device is cpu, cuda" in r.stderr
 

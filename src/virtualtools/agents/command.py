@@ -129,6 +129,9 @@ def train_dqn_cmd(
     init: Annotated[
         Path | None, typer.Option(help="Continue from a checkpoint of this training (e.g. OUT's model.stepN.pt)")
     ] = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Continue from OUT's last checkpoint (OUT.stepN.pt), if there is one")
+    ] = False,
     device: Annotated[
         str, typer.Option(help="Where the network runs: cpu, cuda or auto (cuda when there is one)")
     ] = "cpu",
@@ -149,6 +152,8 @@ def train_dqn_cmd(
             raise typer.BadParameter(f"--device is cpu, cuda, cuda:N or auto, got {device!r}", param_hint="--device")
         elif device != "cpu" and not torch.cuda.is_available():
             raise dqn.AgentError(f"--device {device}: torch sees no CUDA device here")
+        if resume and init is None:
+            init = last_checkpoint(out)
         names = [t.strip() for t in templates.split(",") if t.strip()]
         cfg = TrainConfig(
             steps=steps,
@@ -189,6 +194,21 @@ def train_dqn_cmd(
 
         close_shared()
     console.print(f"wrote {out}, {res['log']}, {res['val']} and {png}")
+
+
+def last_checkpoint(out: Path) -> Path | None:
+    """The checkpoint ``OUT.stepN.pt`` beside ``out`` with the largest N (None: there is none);
+    a finished training (``out`` itself written) has nothing to resume."""
+    import re
+
+    if out.exists():
+        raise VirtualToolsError(f"{out} is a finished training; --steps more with --init {out} to train it further")
+    steps = []
+    for p in out.parent.glob(f"{out.stem}.step*.pt"):
+        m = re.fullmatch(re.escape(out.stem) + r"\.step(\d+)\.pt", p.name)
+        if m:
+            steps.append((int(m.group(1)), p))
+    return max(steps)[1] if steps else None
 
 
 def plot_dqn_cmd(

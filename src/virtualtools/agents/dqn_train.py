@@ -94,18 +94,22 @@ def _on(net: QNet, tensors: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, ...
 
 
 class LevelImages:
-    """The training levels' images stacked once, as uint8 tensors: a batch is then an index
-    into them, not 32 images stacked and converted again at every step. The floats a batch
-    gets are the same as :func:`to_tensors`'s."""
+    """The training levels' images stacked once (uint8): a batch is one index into them rather
+    than 32 arrays gathered and stacked at every step. The floats a batch gets are
+    :func:`to_tensors`'s, so training is unchanged (benchmarks/dqn_step.py checks the losses
+    bit for bit); the step's time is the network's (ibid.)."""
 
     def __init__(self, inputs: Sequence, device: str | torch.device = "cpu"):
-        screens, tools = (torch.from_numpy(np.stack([getattr(i, k) for i in inputs])) for k in ("screen", "tools"))
-        self.screens, self.tools = screens.to(device), tools.to(device)
+        self.screens = np.stack([i.screen for i in inputs])
+        self.tools = np.stack([i.tools for i in inputs])
+        self.device = device
 
-    def batch(self, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+    def batch(self, idx: Sequence[int] | np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
         """The levels ``idx`` as float tensors in [0, 1], on the images' device."""
-        i = torch.from_numpy(np.asarray(idx, dtype=np.int64)).to(self.screens.device)
-        return self.screens[i].float() / 255.0, self.tools[i].float() / 255.0
+        i = np.asarray(idx, dtype=np.int64)
+        s = torch.from_numpy(self.screens[i]).float() / 255.0
+        t = torch.from_numpy(self.tools[i]).float() / 255.0
+        return s.to(self.device), t.to(self.device)
 
 
 def batch_loss(net: QNet, inputs: list | LevelImages, rows: np.ndarray) -> torch.Tensor:
