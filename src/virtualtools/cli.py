@@ -51,6 +51,7 @@ COMMAND_MODULES = [
     "virtualtools.experiment.fit_command",
     "virtualtools.experiment.sweep_command",
     "virtualtools.experiment.edit_command",
+    "virtualtools.experiment.reproduce_command",
     "virtualtools.analysis.command",
     "virtualtools.levels.command",
     "virtualtools.experiment.agent_commands",

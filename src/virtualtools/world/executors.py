@@ -11,10 +11,12 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import socket
 import threading
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from typing import Any, Protocol
 
 from ..errors import DependencyNotInstalled, EngineError, VirtualToolsError
@@ -79,18 +81,69 @@ class ProcessPool:
             self._pool = None
 
 
-class RayExecutor:
-    """Runs each chunk as a Ray task; ``address`` connects to an existing cluster."""
+class ClusterUnreachable(VirtualToolsError, ConnectionError):
+    """A Ray address that does not answer (the message names it and how long was waited)."""
 
-    def __init__(self, address: str | None = None, num_cpus: int | None = None):
+
+def check_reachable(address: str, timeout: float = 10.0) -> None:
+    """Raise :class:`ClusterUnreachable` unless ``address`` ("HOST:PORT" or "ray://HOST:PORT")
+    accepts a TCP connection within ``timeout`` seconds. ``auto`` and ``local`` are Ray's own
+    lookups and are not probed. A wrong address then fails in seconds: ``ray.init`` itself
+    retries an unanswered address for a minute or more."""
+    if address in ("auto", "local"):
+        return
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise ClusterUnreachable(f"Ray address {address!r}: expected HOST:PORT (or ray://HOST:PORT, auto)")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as e:
+        why = "no answer" if isinstance(e, TimeoutError) else (e.strerror or str(e))
+        raise ClusterUnreachable(
+            f"Ray address {address}: {why} within {timeout:g} s; is the head node started (ray start --head)?"
+        ) from None
+
+
+LOOPBACK = ("127.", "localhost", "[::1]", "::1")
+
+
+@contextmanager
+def _loopback_driver(ray: Any, address: str | None) -> Iterator[None]:
+    """While connecting to a cluster on this machine's loopback address: Ray rewrites a
+    loopback address to the machine's own network address before it connects (so that other
+    nodes could reach it), where a cluster started on 127.0.0.1 (``ray start --head
+    --node-ip-address 127.0.0.1``, ``ray.cluster_utils.Cluster``) does not listen, and the
+    driver then waits on it without end. Ray's switch for single-machine platforms keeps the
+    loopback address for the connection."""
+    host = (address or "").removeprefix("ray://").rpartition(":")[0]
+    if not host.startswith(LOOPBACK):
+        yield
+        return
+    constants = ray._private.ray_constants
+    before = constants.ENABLE_RAY_CLUSTER
+    constants.ENABLE_RAY_CLUSTER = False
+    try:
+        yield
+    finally:
+        constants.ENABLE_RAY_CLUSTER = before
+
+
+class RayExecutor:
+    """Runs each chunk as a Ray task; ``address`` connects to an existing cluster (checked to
+    answer within ``connect_timeout`` seconds first)."""
+
+    def __init__(self, address: str | None = None, num_cpus: int | None = None, connect_timeout: float = 10.0):
         try:
             import ray
         except ImportError:
             raise DependencyNotInstalled("the Ray executor needs Ray: pip install 'virtualtools[ray]'") from None
         self._ray = ray
+        if address and not ray.is_initialized():
+            check_reachable(address, connect_timeout)
         if not ray.is_initialized():
             kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": num_cpus}
-            ray.init(include_dashboard=False, log_to_driver=False, ignore_reinit_error=True, **kwargs)
+            with _loopback_driver(ray, address):
+                ray.init(include_dashboard=False, log_to_driver=False, ignore_reinit_error=True, **kwargs)
         self.workers = int(ray.cluster_resources().get("CPU", 1))
         self._remote: dict[Callable, Any] = {}
 
