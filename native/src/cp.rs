@@ -54,6 +54,11 @@ pub fn mx(a: f64, b: f64) -> f64 {
 fn clamp(f: f64, lo: f64, hi: f64) -> f64 {
     mn(mx(f, lo), hi)
 }
+// chipmunk-js's clamp01: max(0, min(f, 1))
+#[inline(always)]
+fn clamp01(f: f64) -> f64 {
+    mx(0.0, mn(f, 1.0))
+}
 
 // The core's patched hashPair: lo * 2^21 + hi, equal exactly when chipmunk's "lo hi" strings are.
 #[inline(always)]
@@ -171,8 +176,29 @@ pub struct Plane {
 
 #[derive(Clone, Debug)]
 pub enum Geom {
-    Circle { cx: f64, cy: f64, r: f64, tcx: f64, tcy: f64 },
-    Poly { verts: Vec<f64>, tverts: Vec<f64>, planes: Vec<Plane>, tplanes: Vec<Plane> },
+    Circle {
+        cx: f64,
+        cy: f64,
+        r: f64,
+        tcx: f64,
+        tcy: f64,
+    },
+    Poly {
+        verts: Vec<f64>,
+        tverts: Vec<f64>,
+        planes: Vec<Plane>,
+        tplanes: Vec<Plane>,
+    },
+    /// SegmentShape: the ends a, b and normal n in body coordinates, their transforms, radius
+    Segment {
+        a: [f64; 2],
+        b: [f64; 2],
+        n: [f64; 2],
+        ta: [f64; 2],
+        tb: [f64; 2],
+        tn: [f64; 2],
+        r: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -188,7 +214,7 @@ pub struct Shape {
     pub bb_r: f64,
     pub bb_t: f64,
     pub geom: Geom,
-    /// 0 circle, 2 poly (chipmunk's collisionCode)
+    /// 0 circle, 1 segment, 2 poly (chipmunk's collisionCode)
     pub code: u8,
     /// the scene's record this shape belongs to (the core's `ownerOf`)
     pub owner: u32,
@@ -209,6 +235,30 @@ impl Shape {
             bb_t: 0.0,
             geom: Geom::Circle { cx: ox, cy: oy, r: radius, tcx: ox, tcy: oy },
             code: 0,
+            owner: NIL,
+        }
+    }
+
+    /// SegmentShape(body, a, b, r): n = vperp(vnormalize(b - a)), vnormalize multiplying by the
+    /// reciprocal length as chipmunk-js does.
+    pub fn segment(body: usize, ax: f64, ay: f64, bx: f64, by: f64, r: f64) -> Shape {
+        let dx = bx - ax;
+        let dy = by - ay;
+        let inv = 1.0 / (dx * dx + dy * dy).sqrt();
+        let n = [-(dy * inv), dx * inv];
+        Shape {
+            body,
+            hashid: 0,
+            sensor: false,
+            e: 0.0,
+            u: 0.0,
+            collision_type: 0,
+            bb_l: 0.0,
+            bb_b: 0.0,
+            bb_r: 0.0,
+            bb_t: 0.0,
+            geom: Geom::Segment { a: [ax, ay], b: [bx, by], n, ta: [0.0; 2], tb: [0.0; 2], tn: [0.0; 2], r },
+            code: 1,
             owner: NIL,
         }
     }
@@ -274,6 +324,18 @@ impl Shape {
                 self.bb_r = x + *r;
                 self.bb_t = y + *r;
             }
+            Geom::Segment { a, b, n, ta, tb, tn, r } => {
+                // SegmentShape.cacheData: vadd(p, vrotate(a, rot)), vrotate(n, rot)
+                *ta = [px + (a[0] * rotx - a[1] * roty), py + (a[0] * roty + a[1] * rotx)];
+                *tb = [px + (b[0] * rotx - b[1] * roty), py + (b[0] * roty + b[1] * rotx)];
+                *tn = [n[0] * rotx - n[1] * roty, n[0] * roty + n[1] * rotx];
+                let (l, rr) = if ta[0] < tb[0] { (ta[0], tb[0]) } else { (tb[0], ta[0]) };
+                let (bo, t) = if ta[1] < tb[1] { (ta[1], tb[1]) } else { (tb[1], ta[1]) };
+                self.bb_l = l - *r;
+                self.bb_b = bo - *r;
+                self.bb_r = rr + *r;
+                self.bb_t = t + *r;
+            }
             Geom::Poly { verts, tverts, planes, tplanes } => {
                 // transformAxes
                 for (src, dst) in planes.iter().zip(tplanes.iter_mut()) {
@@ -320,6 +382,17 @@ impl Shape {
                 let dx = px - tcx;
                 let dy = py - tcy;
                 (dx * dx + dy * dy).sqrt() - r
+            }
+            Geom::Segment { ta, tb, r, .. } => {
+                // closestPointOnSegment(p, ta, tb), then the distance less the radius
+                let dx = ta[0] - tb[0];
+                let dy = ta[1] - tb[1];
+                let t = clamp01((dx * (px - tb[0]) + dy * (py - tb[1])) / (dx * dx + dy * dy));
+                let cx = tb[0] + dx * t;
+                let cy = tb[1] + dy * t;
+                let ex = px - cx;
+                let ey = py - cy;
+                (ex * ex + ey * ey).sqrt() - r
             }
             Geom::Poly { tverts, tplanes, .. } => {
                 let n = tverts.len();
@@ -1510,7 +1583,8 @@ fn apply_bias_impulse(body: &mut Body, jx: f64, jy: f64, rx: f64, ry: f64) {
     body.w_bias += body.i_inv * (rx * jy - ry * jx);
 }
 
-// ---- collision functions (circle2circle, circle2poly, poly2poly) ----
+// ---- collision functions (circle2circle, circle2segment, circle2poly, seg2poly, poly2poly;
+// seg2seg finds nothing in chipmunk-js 6.1.1) ----
 
 fn circle2circle_query(p1x: f64, p1y: f64, p2x: f64, p2y: f64, r1: f64, r2: f64) -> Option<Contact> {
     let mindist = r1 + r2;
@@ -1541,8 +1615,107 @@ fn collide_shapes(a: &Shape, b: &Shape, out: &mut Vec<Contact>) {
         (Geom::Circle { tcx, tcy, r, .. }, Geom::Poly { tverts, tplanes, .. }) => {
             circle2poly(*tcx, *tcy, *r, tverts, tplanes, out)
         }
+        (Geom::Circle { tcx, tcy, r, .. }, Geom::Segment { ta, tb, r: sr, .. }) => {
+            circle2segment(*tcx, *tcy, *r, ta, tb, *sr, out)
+        }
+        (Geom::Segment { .. }, Geom::Segment { .. }) => {} // seg2seg: NONE
+        (Geom::Segment { ta, tb, tn, r, .. }, Geom::Poly { tverts, tplanes, .. }) => {
+            seg2poly(a.hashid, ta, tb, tn, *r, b.hashid, tverts, tplanes, out)
+        }
         (Geom::Poly { .. }, Geom::Poly { .. }) => poly2poly(a, b, out),
         _ => unreachable!("shapes are sorted by collision code"),
+    }
+}
+
+// chipmunk-js's circle2segment. The end-cap test against the tangents never rejects: a
+// segment's tangents are vzero (no neighbours are set), and vdot(n, vzero) < 0 is false.
+fn circle2segment(cx: f64, cy: f64, cr: f64, ta: &[f64; 2], tb: &[f64; 2], sr: f64, out: &mut Vec<Contact>) {
+    let dx = tb[0] - ta[0];
+    let dy = tb[1] - ta[1];
+    let closest_t = clamp01((dx * (cx - ta[0]) + dy * (cy - ta[1])) / (dx * dx + dy * dy));
+    let px = ta[0] + dx * closest_t;
+    let py = ta[1] + dy * closest_t;
+    if let Some(c) = circle2circle_query(cx, cy, px, py, cr, sr) {
+        out.push(c);
+    }
+}
+
+// chipmunk-js's seg2poly (with segValueOnAxis and findPointsBehindSeg), the segment first.
+#[allow(clippy::too_many_arguments)]
+fn seg2poly(
+    seg_hash: u64,
+    ta: &[f64; 2],
+    tb: &[f64; 2],
+    tn: &[f64; 2],
+    r: f64,
+    poly_hash: u64,
+    verts: &[f64],
+    planes: &[Plane],
+    out: &mut Vec<Contact>,
+) {
+    let seg_d = tn[0] * ta[0] + tn[1] * ta[1];
+    let min_norm = value_on_axis(verts, tn[0], tn[1], seg_d) - r;
+    let min_neg = value_on_axis(verts, -tn[0], -tn[1], -seg_d) - r;
+    if min_neg > 0.0 || min_norm > 0.0 {
+        return;
+    }
+    // segValueOnAxis(seg, n, d): min(n.ta - r, n.tb - r) - d
+    let seg_value = |p: &Plane| mn(p.nx * ta[0] + p.ny * ta[1] - r, p.nx * tb[0] + p.ny * tb[1] - r) - p.d;
+    let mut mini = 0usize;
+    let mut poly_min = seg_value(&planes[0]);
+    if poly_min > 0.0 {
+        return;
+    }
+    for (i, p) in planes.iter().enumerate() {
+        let dist = seg_value(p);
+        if dist > 0.0 {
+            return;
+        } else if dist > poly_min {
+            poly_min = dist;
+            mini = i;
+        }
+    }
+    let (pnx, pny) = (-planes[mini].nx, -planes[mini].ny);
+    let (vax, vay) = (ta[0] + pnx * r, ta[1] + pny * r);
+    let (vbx, vby) = (tb[0] + pnx * r, tb[1] + pny * r);
+    if contains_vert(planes, vax, vay) {
+        out.push(Contact::new(vax, vay, pnx, pny, poly_min, hash_pair(seg_hash, 0)));
+    }
+    if contains_vert(planes, vbx, vby) {
+        out.push(Contact::new(vbx, vby, pnx, pny, poly_min, hash_pair(seg_hash, 1)));
+    }
+    if min_norm >= poly_min || min_neg >= poly_min {
+        let (p_dist, coef) = if min_norm > min_neg { (min_norm, 1.0) } else { (min_neg, -1.0) };
+        // findPointsBehindSeg (hashes with the flat vertex index, as chipmunk-js has it)
+        let dta = tn[0] * ta[1] - tn[1] * ta[0];
+        let dtb = tn[0] * tb[1] - tn[1] * tb[0];
+        let (nx, ny) = (tn[0] * coef, tn[1] * coef);
+        let mut i = 0;
+        while i < verts.len() {
+            let (vx, vy) = (verts[i], verts[i + 1]);
+            if vx * nx + vy * ny < (tn[0] * ta[0] + tn[1] * ta[1]) * coef + r {
+                let dt = tn[0] * vy - tn[1] * vx;
+                if dta >= dt && dt >= dtb {
+                    out.push(Contact::new(vx, vy, nx, ny, p_dist, hash_pair(poly_hash, i as u64)));
+                }
+            }
+            i += 2;
+        }
+    }
+    if out.is_empty() {
+        // the end points against the closest edge's vertices
+        let len = verts.len();
+        let mini2 = mini * 2;
+        let (pax, pay) = (verts[mini2], verts[mini2 + 1]);
+        let (pbx, pby) = (verts[(mini2 + 2) % len], verts[(mini2 + 3) % len]);
+        for (qx, qy) in [(pax, pay), (pbx, pby)] {
+            for e in [ta, tb] {
+                if let Some(c) = circle2circle_query(e[0], e[1], qx, qy, r, 0.0) {
+                    out.push(c);
+                    return;
+                }
+            }
+        }
     }
 }
 

@@ -179,6 +179,7 @@ fn transform_vect(t: &Transform, p: V) -> V {
 pub enum Geom7 {
     Poly { verts: Vec<V>, normals: Vec<V> },
     Circle { c: V },
+    Segment { a: V, b: V, n: V },
 }
 
 #[derive(Clone, Debug)]
@@ -220,6 +221,17 @@ pub fn make_circle(center: V, radius: f64, transform: &Transform) -> Shape7 {
     let c = transform_point(transform, center);
     let bb = [c.x - radius, c.y - radius, c.x + radius, c.y + radius];
     Shape7 { geom: Geom7::Circle { c }, r: radius, bb, leaf: bb }
+}
+
+/// cpSegmentShapeNew and cpShapeUpdate with `transform`.
+pub fn make_segment(a: V, b: V, radius: f64, transform: &Transform) -> Shape7 {
+    let ta = transform_point(transform, a);
+    let tb = transform_point(transform, b);
+    let tn = transform_vect(transform, rperp(normalize(sub(b, a))));
+    let (l, r) = if ta.x < tb.x { (ta.x, tb.x) } else { (tb.x, ta.x) };
+    let (lo, hi) = if ta.y < tb.y { (ta.y, tb.y) } else { (tb.y, ta.y) };
+    let bb = [l - radius, lo - radius, r + radius, hi + radius];
+    Shape7 { geom: Geom7::Segment { a: ta, b: tb, n: tn }, r: radius, bb, leaf: bb }
 }
 
 /// The collision tree's box: a dynamic shape's leaf is padded by a tenth of its size.
@@ -274,6 +286,13 @@ fn support_point(s: &Shape7, n: V) -> (V, u32) {
             (verts[i], i as u32)
         }
         Geom7::Circle { c } => (*c, 0),
+        Geom7::Segment { a, b, .. } => {
+            if dot(*a, n) > dot(*b, n) {
+                (*a, 0)
+            } else {
+                (*b, 1)
+            }
+        }
     }
 }
 
@@ -416,6 +435,15 @@ fn support_edge_for_poly(s: &Shape7, n: V) -> Edge {
     }
 }
 
+fn support_edge_for_segment(s: &Shape7, n: V) -> Edge {
+    let Geom7::Segment { a, b, n: sn } = &s.geom else { unreachable!("a segment") };
+    if dot(*sn, n) > 0.0 {
+        Edge { a: *a, b: *b, r: s.r }
+    } else {
+        Edge { a: *b, b: *a, r: s.r }
+    }
+}
+
 fn any_contact(e1: &Edge, e2: &Edge, points: &ClosestPoints) -> bool {
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(points.d <= e1.r + e2.r) {
@@ -440,7 +468,8 @@ fn any_contact(e1: &Edge, e2: &Edge, points: &ClosestPoints) -> bool {
     dot(sub(p2, p1), n) <= 0.0
 }
 
-/// cpCollide for a poly query against one shape (a circle is shape 1, the query shape 2).
+/// cpCollide for a poly query against one shape (a circle or segment is shape 1, the query
+/// shape 2).
 pub fn collides(query: &Shape7, shape: &Shape7) -> bool {
     match shape.geom {
         Geom7::Poly { .. } => {
@@ -452,6 +481,19 @@ pub fn collides(query: &Shape7, shape: &Shape7) -> bool {
             any_contact(&support_edge_for_poly(query, points.n), &support_edge_for_poly(shape, neg(points.n)), &points)
         }
         Geom7::Circle { .. } => gjk(shape, query).d <= shape.r + query.r,
+        Geom7::Segment { .. } => {
+            let points = gjk(shape, query);
+            // a level's segments have no neighbours, so the end-cap tangent test always passes
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            if !(points.d - shape.r - query.r <= 0.0) {
+                return false;
+            }
+            any_contact(
+                &support_edge_for_segment(shape, points.n),
+                &support_edge_for_poly(query, neg(points.n)),
+                &points,
+            )
+        }
     }
 }
 

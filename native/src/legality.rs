@@ -42,6 +42,9 @@ pub fn space_shapes(level: &Level, world: &World) -> Vec<Tagged<Shape7>> {
             let mut s7 = match &shape.geom {
                 Geom::Poly { verts, .. } => cp7::make_poly(verts, &t, 0.0),
                 Geom::Circle { cx, cy, r, .. } => cp7::make_circle(V { x: *cx, y: *cy }, *r, &t),
+                Geom::Segment { a, b, r, .. } => {
+                    cp7::make_segment(V { x: a[0], y: a[1] }, V { x: b[0], y: b[1] }, *r, &t)
+                }
             };
             s7.leaf = cp7::leaf_box(s7.bb, rec.dynamic);
             Tagged { item: s7, name: rec.name.clone(), category }
@@ -71,7 +74,7 @@ pub fn primitives(level: &Level) -> Result<Vec<Tagged<Prim>>, String> {
             Kind::Poly(v) => out.push(tag(Prim::Poly(v.clone()), "solid")),
             Kind::Goal(v) => out.push(tag(Prim::Poly(v.clone()), "goal")),
             Kind::Ball { x, y, r } => out.push(tag(Prim::Circle { c: [*x, *y], r: *r }, "solid")),
-            Kind::Segment => return Err(format!("object {}: segment shapes are not ported yet", p.name)),
+            Kind::Segment { a, b, r } => out.push(tag(Prim::Segment { a: *a, b: *b, r: *r }, "solid")),
             Kind::Compound(polys) => {
                 for v in polys {
                     out.push(tag(Prim::Poly(v.clone()), "solid"));

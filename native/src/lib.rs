@@ -45,7 +45,11 @@ mod python {
                 let pos: (f64, f64) = get(d, "position")?;
                 Kind::Ball { x: pos.0, y: pos.1, r: get(d, "radius")? }
             }
-            "Segment" => Kind::Segment,
+            "Segment" => {
+                let a: (f64, f64) = get(d, "p1")?;
+                let b: (f64, f64) = get(d, "p2")?;
+                Kind::Segment { a: [a.0, a.1], b: [b.0, b.1], r: get(d, "radius")? }
+            }
             "Compound" => Kind::Compound(get(d, "polys")?),
             "Container" => {
                 let pts = points(get(d, "points")?);

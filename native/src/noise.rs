@@ -8,7 +8,7 @@
 use crate::cp::{CollisionNoise, Handler};
 use crate::geometry::{self, Prim};
 use crate::rng::Rng;
-use crate::rules::js_max;
+use crate::rules::{js_max, js_min};
 use crate::scene::{container_sensor, container_walls, Kind, Obj, World, SOLID};
 
 const TOUCH: f64 = 0.5;
@@ -33,7 +33,7 @@ fn shift_object(p: &Obj, dx: f64, dy: f64) -> Obj {
         Kind::Poly(v) => Kind::Poly(geometry::translate(v, dx, dy)),
         Kind::Goal(v) => Kind::Goal(geometry::translate(v, dx, dy)),
         Kind::Ball { x, y, r } => Kind::Ball { x: x + dx, y: y + dy, r: *r },
-        Kind::Segment => Kind::Segment,
+        Kind::Segment { a, b, r } => Kind::Segment { a: [a[0] + dx, a[1] + dy], b: [b[0] + dx, b[1] + dy], r: *r },
         Kind::Compound(polys) => Kind::Compound(polys.iter().map(|v| geometry::translate(v, dx, dy)).collect()),
         Kind::Container { points, r, .. } => {
             let points: Vec<[f64; 2]> = points.iter().map(|q| [q[0] + dx, q[1] + dy]).collect();
@@ -48,7 +48,7 @@ fn solids(p: &Obj) -> Result<Vec<Prim>, String> {
     Ok(match &p.kind {
         Kind::Poly(v) => vec![Prim::Poly(v.clone())],
         Kind::Ball { x, y, r } => vec![Prim::Circle { c: [*x, *y], r: *r }],
-        Kind::Segment => return Err(format!("object {}: segment shapes are not ported yet", p.name)),
+        Kind::Segment { a, b, r } => vec![Prim::Segment { a: *a, b: *b, r: *r }],
         Kind::Compound(polys) => polys.iter().map(|v| Prim::Poly(v.clone())).collect(),
         Kind::Container { walls, .. } => walls.iter().map(|v| Prim::Poly(v.clone())).collect(),
         Kind::Goal(_) => Vec::new(),
@@ -59,15 +59,46 @@ fn sq(v: f64) -> f64 {
     v * v
 }
 
-fn prim_distance(a: &Prim, b: &Prim) -> f64 {
+/// A circle's or a capsule's core (its centre twice, or its ends) and radius.
+fn core(p: &Prim) -> ([f64; 2], [f64; 2], f64) {
+    match p {
+        Prim::Circle { c, r } => (*c, *c, *r),
+        Prim::Segment { a, b, r } => (*a, *b, *r),
+        Prim::Poly(_) => unreachable!("polygons are handled first"),
+    }
+}
+
+/// noise.js `primDistance` (`with_radii` false: the `{...a, r: 0}` copies of `penetration`).
+fn prim_distance_r(a: &Prim, b: &Prim, with_radii: bool) -> f64 {
     match (a, b) {
         (Prim::Poly(v), _) => geometry::distance_to_primitive(v, b),
         (_, Prim::Poly(v)) => geometry::distance_to_primitive(v, a),
         (Prim::Circle { c: ac, r: ar }, Prim::Circle { c: bc, r: br }) => {
+            let (ar, br) = if with_radii { (*ar, *br) } else { (0.0, 0.0) };
             js_max(0.0, (sq(ac[0] - bc[0]) + sq(ac[1] - bc[1])).sqrt() - ar - br)
         }
-        _ => unreachable!("segments are refused earlier"),
+        _ => {
+            // a circle or capsule against a capsule: the distance between their cores
+            let (p, q, ar) = core(a);
+            let (r, s, br) = core(b);
+            let (ar, br) = if with_radii { (ar, br) } else { (0.0, 0.0) };
+            let d = js_min(
+                js_min(
+                    js_min(
+                        geometry::point_segment_distance(p[0], p[1], r[0], r[1], s[0], s[1]),
+                        geometry::point_segment_distance(q[0], q[1], r[0], r[1], s[0], s[1]),
+                    ),
+                    geometry::point_segment_distance(r[0], r[1], p[0], p[1], q[0], q[1]),
+                ),
+                geometry::point_segment_distance(s[0], s[1], p[0], p[1], q[0], q[1]),
+            );
+            js_max(0.0, d - ar - br)
+        }
     }
+}
+
+fn prim_distance(a: &Prim, b: &Prim) -> f64 {
+    prim_distance_r(a, b, true)
 }
 
 fn penetration(a: &Prim, b: &Prim) -> f64 {
@@ -75,10 +106,16 @@ fn penetration(a: &Prim, b: &Prim) -> f64 {
         (Prim::Poly(x), Prim::Poly(y)) => js_max(0.0, geometry::min_overlap(x, y, true)),
         (_, Prim::Poly(_)) => penetration(b, a),
         (Prim::Poly(x), Prim::Circle { c, r }) => js_max(0.0, r - geometry::signed_distance_to_poly(x, c[0], c[1])),
-        (Prim::Circle { c: ac, r: ar }, Prim::Circle { c: bc, r: br }) => {
-            js_max(0.0, ar + br - prim_distance(&Prim::Circle { c: *ac, r: 0.0 }, &Prim::Circle { c: *bc, r: 0.0 }))
+        // a capsule: a conservative bound
+        (Prim::Poly(_), Prim::Segment { r, .. }) => {
+            if prim_distance(a, b) > 0.0 {
+                0.0
+            } else {
+                *r
+            }
         }
-        _ => unreachable!("segments are refused earlier"),
+        // circles and capsules: their radii minus the distance between their cores
+        _ => js_max(0.0, core(a).2 + core(b).2 - prim_distance_r(a, b, false)),
     }
 }
 

@@ -351,6 +351,9 @@ fn reaches(world: &World) -> Vec<f64> {
             for &s in &world.records[r].shapes {
                 match &world.space.shapes[s].geom {
                     crate::cp::Geom::Circle { cx, cy, r, .. } => m = js_max(m, (sq(*cx) + sq(*cy)).sqrt() + r),
+                    crate::cp::Geom::Segment { a, b, r, .. } => {
+                        m = js_max(js_max(m, (sq(a[0]) + sq(a[1])).sqrt() + r), (sq(b[0]) + sq(b[1])).sqrt() + r)
+                    }
                     crate::cp::Geom::Poly { verts, .. } => {
                         let mut k = 0;
                         while k < verts.len() {

@@ -18,7 +18,12 @@ pub enum Kind {
         y: f64,
         r: f64,
     },
-    Segment,
+    /// p1, p2 and the radius (half the width)
+    Segment {
+        a: [f64; 2],
+        b: [f64; 2],
+        r: f64,
+    },
     Compound(Vec<Vec<f64>>),
     /// points, radius, and (static) the walls and sensor of level.js
     Container {
@@ -220,16 +225,12 @@ fn sensor(space: &mut Space, mut shape: Shape, ctype: u32, owner: u32) -> usize 
     space.add_shape(shape)
 }
 
-fn unported(p: &Obj) -> String {
-    format!("object {}: {} shapes are not ported yet", p.name, if p.dynamic { "dynamic segment" } else { "segment" })
-}
-
 fn add_static(space: &mut Space, p: &Obj, rec: &mut Rec, o: u32) -> Result<(), String> {
     let sb = STATIC_BODY;
     match &p.kind {
         Kind::Poly(v) => solid(space, Shape::poly(sb, v, 0.0, 0.0), p, rec, o),
         Kind::Ball { x, y, r } => solid(space, Shape::circle(sb, *r, *x, *y), p, rec, o),
-        Kind::Segment => return Err(unported(p)),
+        Kind::Segment { a, b, r } => solid(space, Shape::segment(sb, a[0], a[1], b[0], b[1], *r), p, rec, o),
         Kind::Compound(polys) => {
             for piece in polys {
                 solid(space, Shape::poly(sb, piece, 0.0, 0.0), p, rec, o);
@@ -308,7 +309,18 @@ fn add_dynamic(space: &mut Space, p: &Obj, rec: &mut Rec, o: u32) -> Result<usiz
             solid(space, Shape::circle(body, r, 0.0, 0.0), p, rec, o);
             body
         }
-        Kind::Segment => return Err(unported(p)),
+        Kind::Segment { a, b, r } => {
+            // space.js addDynamicSegment: the body at the midpoint, the ends relative to it
+            let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+            let la = [a[0] - mid[0], a[1] - mid[1]];
+            let lb = [b[0] - mid[0], b[1] - mid[1]];
+            let mass = p.density * cp::area_for_segment(a[0], a[1], b[0], b[1], *r);
+            let body = space.new_body(mass, cp::moment_for_segment(mass, la[0], la[1], lb[0], lb[1]));
+            set_pos(space, body, mid[0], mid[1]);
+            space.add_body(body);
+            solid(space, Shape::segment(body, la[0], la[1], lb[0], lb[1], *r), p, rec, o);
+            body
+        }
         Kind::Compound(polys) => add_compound(space, p, polys, rec, o),
         Kind::Container { points, r, .. } => {
             let flat: Vec<f64> = points.iter().flat_map(|q| [q[0], q[1]]).collect();

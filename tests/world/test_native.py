@@ -151,7 +151,7 @@ def test_failing_placements_end_in_the_original_engines_recorded_state(tool_game
     assert differ == [], f"{len(differ)} of {checked} differ, first {differ[:5]}"
 
 
-def test_nothing_placed_and_unported_shapes():
+def test_nothing_placed_and_segments():
     if not native.available():
         pytest.skip("the native extension vtnative is not built (make native)")
     level = {
@@ -167,6 +167,7 @@ def test_nothing_placed_and_unported_shapes():
     }
     (name, x, y, a, vx, vy, w) = native.NativeLevel(level).run(None)[0]
     assert name == "Ball" and abs(y - 20) < 1 and abs(vy) < 1  # the ball came to rest on the floor
-    level["world"]["objects"]["Rod"] = {"type": "Segment", "p1": [0, 50], "p2": [50, 50], "width": 2}
-    with pytest.raises(ValueError, match="segment shapes are not ported"):
-        native.NativeLevel(level).run("obj1", (300, 300))
+    level["world"]["objects"]["Rod"] = {"type": "Segment", "p1": [80, 250], "p2": [120, 250], "width": 4}
+    rows = native.NativeLevel(level).run(None)
+    (_, _, y, _, _, vy, _) = rows[1]
+    assert rows[1][0] == "Rod" and abs(y - 12) < 1 and abs(vy) < 1  # the rod came to rest on the floor

@@ -62,6 +62,8 @@ def native_spec(payload: dict[str, Any]) -> dict[str, Any]:
             rec["position"] = (float(o["position"][0]), float(o["position"][1]))
             rec["radius"] = float(o["radius"])
         elif kind == "Segment":
+            rec["p1"] = (float(o["p1"][0]), float(o["p1"][1]))
+            rec["p2"] = (float(o["p2"][0]), float(o["p2"][1]))
             rec["radius"] = float(o["width"]) / 2
         elif kind == "Compound":
             rec["polys"] = [_flat(p) for p in o["polys"]]
@@ -152,9 +154,9 @@ class NativeLevel:
 
 
 def supports(payload: dict[str, Any]) -> bool:
-    """Whether the native core builds this level (segment shapes are not ported yet)."""
-    objects = (payload.get("world") or {}).get("objects") or {}
-    return _vt is not None and all(o.get("type") != "Segment" for o in objects.values())
+    """Whether the native core builds this level: every level, once the extension is built
+    (segment shapes included)."""
+    return _vt is not None
 
 
 def _what(job: dict[str, Any]) -> str:
