@@ -9,6 +9,7 @@ import pytest
 import virtualtools as vt
 import virtualtools.envs as vte
 import virtualtools.envs.cache as cache_mod
+from virtualtools.world import versions
 
 
 def test_the_cache_is_computed_once_then_read_back(tmp_path, monkeypatch):
@@ -36,7 +37,7 @@ def test_the_cache_is_seeded_and_keyed_by_the_engine(tmp_path, monkeypatch):
     a = vte.action_cache("Ledge", per_tool=5, seed=0, cache_dir=tmp_path)
     b = vte.action_cache("Ledge", per_tool=5, seed=1, cache_dir=tmp_path)
     assert a.path != b.path and not np.array_equal(a.position, b.position)
-    monkeypatch.setattr(vt, "engine_version", lambda: "another engine")
+    monkeypatch.setattr(versions, "engine_version", lambda: "another engine")
     c = vte.action_cache("Ledge", per_tool=5, seed=0, cache_dir=tmp_path)
     assert c.path != a.path and c.engine == "another engine"
     assert np.array_equal(c.position, a.position)  # the same seeded placements, simulated anew

@@ -13,6 +13,7 @@ import pytest
 import virtualtools.envs as vte
 import virtualtools.envs.vector as vector
 from virtualtools.envs import ToolsPlacementEnv, ToolsPlacementVecEnv
+from virtualtools.world import native
 
 SOLVE, FAIL, ILLEGAL = (0, (150.0, 230.0)), (0, (310.0, 550.0)), (0, (10.0, 10.0))  # on Bridge_A
 
@@ -62,7 +63,9 @@ def test_async_make_vec_steps_and_shuts_its_subprocesses_down(context):
     assert r.tolist() == [1.0, 0.0] and term.tolist() == [True, True] and not trunc.any()
     procs = list(envs.processes)
     workers = [c for p in procs for c in children(p.pid)]  # each subprocess's node engine
-    assert all(p.is_alive() for p in procs) and len(workers) == 2
+    # the native core steps inside each subprocess: no node worker is started
+    in_process = native.available() and os.environ.get("VT_ENGINE", "") != "node"
+    assert all(p.is_alive() for p in procs) and len(workers) == (0 if in_process else 2)
     envs.close()
     assert not any(p.is_alive() for p in procs)
     assert all(gone(w) for w in workers)

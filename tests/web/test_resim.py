@@ -136,3 +136,32 @@ def test_data_of_levels_the_experiment_lacks_is_exported_without_a_server_outcom
         assert other.resim.status()["levels_skipped"] == [level]
     finally:
         other.close()
+
+
+def test_the_priority_is_lowered_on_the_engine_the_resimulations_use(monkeypatch):
+    """Through the engine interface: the node worker's process is reniced; the native core
+    (in this process) starts no node worker and is left alone."""
+    from virtualtools.web import resim
+    from virtualtools.world import bridge
+
+    calls = []
+    monkeypatch.setattr(resim.os, "setpriority", lambda *a: calls.append(a))
+
+    class Worker:
+        pid = 424242
+
+    class InProcess:
+        pass
+
+    def no_worker():
+        raise AssertionError("the node worker must not be started for the native core")
+
+    r = resim.Resimulator(store=None)
+    r.nice = 10
+    monkeypatch.setattr(bridge, "engine", no_worker)
+    monkeypatch.setattr(resim.native, "engine", InProcess)
+    r._lower_priority()
+    assert calls == [] and r._reniced is None
+    monkeypatch.setattr(resim.native, "engine", Worker)
+    r._lower_priority()
+    assert [c[1] for c in calls] == [424242] and r._reniced == 424242

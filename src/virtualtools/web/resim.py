@@ -21,7 +21,7 @@ from typing import Any
 
 import sqlalchemy as sa
 
-from ..world import bridge, check_many, simulate_many
+from ..world import check_many, native, simulate_many
 from .models import Assignment, Placement
 
 log = logging.getLogger(__name__)
@@ -29,10 +29,11 @@ log = logging.getLogger(__name__)
 # Placements per engine request: small enough that a request that settles its own placements
 # inline waits for at most one batch of the worker's (a simulation takes ~5 ms).
 BATCH = 16
-# How much lower `vtools serve` makes the CPU priority (nice) of the process's node worker,
-# which the re-simulations run in: under load the acknowledgements come first and the backlog
-# waits. (Not by default: in a process that simulates for other reasons, tests for one, it
-# would slow those too, and a nice value cannot be raised back.)
+# How much lower `vtools serve` makes the CPU priority (nice) of the process's node worker
+# when the re-simulations run in one (VT_ENGINE=node, or the native core not built): under
+# load the acknowledgements come first and the backlog waits. (Not by default: in a process
+# that simulates for other reasons, tests for one, it would slow those too, and a nice value
+# cannot be raised back.)
 NICE = 10
 # While events are being committed back to back, the worker waits (up to MAX_DEFER seconds
 # between batches) so that it does not take the CPU the acknowledgements need.
@@ -95,7 +96,10 @@ class Resimulator:
             return
         try:
             base = os.getpriority(os.PRIO_PROCESS, os.getpid())
-            pid = bridge.engine().pid
+            # The engine the re-simulations run on (the engine interface): the node worker has a
+            # process to renice; the native core steps in this process's thread, which is left
+            # alone (the same priority inversion), and no node worker is started for it.
+            pid = getattr(native.engine(), "pid", None)
             if pid is not None and pid != self._reniced:
                 os.setpriority(os.PRIO_PROCESS, pid, min(19, base + self.nice))
                 self._reniced = pid
