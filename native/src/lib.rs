@@ -191,80 +191,61 @@ mod python {
             if !(max_time > 0.0 && max_time <= rules::MAX_TIME) {
                 return Err(err(format!("maxTime must be in (0, 600] world seconds, got {max_time}")));
             }
-            if let (Some(t), false) = (tool, skip_legality) {
-                let l = self.check_one(t, x, y, rule)?;
-                if !l.legal {
-                    let d = PyDict::new(py);
-                    d.set_item("legal", false)?;
-                    d.set_item("reason", l.reason)?;
-                    d.set_item("blocker", l.object)?;
-                    d.set_item("success", false)?;
-                    return Ok(d);
-                }
+            let opts = rules::Options { max_time, stop_early, record_path, final_state };
+            let job = Job { tool: tool.map(str::to_string), x, y, noise: noise.map(parse_noise).transpose()?, seed };
+            let deadline = timeout.map(|t| Instant::now() + std::time::Duration::from_secs_f64(t));
+            let out = py.allow_threads(|| self.run_job(&job, &opts, !skip_legality, rule, deadline));
+            match out {
+                Ok(o) => job_dict(py, &o),
+                Err(e) => Err(run_error(e)),
+            }
+        }
+
+        /// A batch of placements, each as `simulate` runs it, with the GIL released for the
+        /// whole batch (the placement rule, the noise and the stepping of every job); the
+        /// results in the jobs' order. `jobs` are (tool, x, y, noise, seed); `timeout` bounds
+        /// the whole batch. A failing job raises ValueError((index, message)).
+        #[pyo3(signature = (jobs, max_time=20.0, stop_early=true, record_path=false, final_state=true, timeout=None, skip_legality=false, rule="chipmunk7"))]
+        #[allow(clippy::too_many_arguments)]
+        fn simulate_many<'py>(
+            &self,
+            py: Python<'py>,
+            jobs: Vec<BatchJob<'py>>,
+            max_time: f64,
+            stop_early: bool,
+            record_path: bool,
+            final_state: bool,
+            timeout: Option<f64>,
+            skip_legality: bool,
+            rule: &str,
+        ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+            if !(max_time > 0.0 && max_time <= rules::MAX_TIME) {
+                return Err(err(format!("maxTime must be in (0, 600] world seconds, got {max_time}")));
             }
             let opts = rules::Options { max_time, stop_early, record_path, final_state };
-            let polys = match tool {
-                Some(t) => Some(scene::tool_polys(&self.level, t, x, y).map_err(err)?),
-                None => None,
-            };
-            let (mut world, mut goal) = match noise {
-                None => rules::prepare(&self.level, &self.level.objects, polys.as_deref()).map_err(err)?,
-                Some(nd) => {
-                    let f = |k: &str| -> PyResult<f64> {
-                        match nd.get_item(k)? {
-                            Some(v) if !v.is_none() => v.extract(),
-                            _ => Ok(0.0),
-                        }
-                    };
-                    let nz = crate::noise::Noise {
-                        collision_direction: f("collision_direction")?,
-                        collision_elasticity: f("collision_elasticity")?,
-                        position_static: f("position_static")?,
-                        position_moving: f("position_moving")?,
-                        gravity: f("gravity")?,
-                        object_density: f("object_density")?,
-                        object_friction: f("object_friction")?,
-                        object_elasticity: f("object_elasticity")?,
-                    };
-                    let mut rng = crate::rng::Rng::new(seed);
-                    let g = crate::noise::gravity_factor(&nz, &mut rng);
-                    let (mut world, goal) = if nz.position_static > 0.0 || nz.position_moving > 0.0 {
-                        let (objs, tool) =
-                            crate::noise::perturb_positions(&self.level.objects, polys.as_deref(), &nz, &mut rng)
-                                .map_err(err)?;
-                        rules::prepare(&self.level, &objs, tool.as_deref()).map_err(err)?
-                    } else {
-                        rules::prepare(&self.level, &self.level.objects, polys.as_deref()).map_err(err)?
-                    };
-                    crate::noise::apply_noise(&mut world, &nz, rng, g);
-                    (world, goal)
-                }
-            };
+            let mut batch = Vec::with_capacity(jobs.len());
+            for (i, (tool, x, y, noise, seed)) in jobs.into_iter().enumerate() {
+                let noise = noise.as_ref().map(parse_noise).transpose().map_err(|e| indexed(py, i, e))?;
+                batch.push(Job { tool, x, y, noise, seed });
+            }
             let deadline = timeout.map(|t| Instant::now() + std::time::Duration::from_secs_f64(t));
-            let out = py.allow_threads(|| {
-                rules::run(&mut world, &mut goal, &opts, || {
-                    if let Some(d) = deadline {
-                        if Instant::now() > d {
-                            return Err("TIMEOUT".into());
+            let outs: Result<Vec<JobOut>, (usize, String)> = py.allow_threads(|| {
+                batch
+                    .iter()
+                    .enumerate()
+                    .map(|(i, job)| {
+                        if deadline.is_some_and(|d| Instant::now() > d) {
+                            return Err((i, "TIMEOUT".to_string()));
                         }
-                    }
-                    Python::with_gil(|py| py.check_signals()).map_err(|e| {
-                        INTERRUPT.with(|c| *c.borrow_mut() = Some(e));
-                        "INTERRUPT".to_string()
+                        self.run_job(job, &opts, !skip_legality, rule, deadline).map_err(|e| (i, e))
                     })
-                })
+                    .collect()
             });
-            let out = match out {
-                Ok(o) => o,
-                Err(e) if e == "INTERRUPT" => {
-                    return Err(INTERRUPT.with(|c| c.borrow_mut().take()).unwrap_or_else(|| err(e)));
-                }
-                Err(e) if e == "TIMEOUT" => {
-                    return Err(pyo3::exceptions::PyTimeoutError::new_err("the simulation ran past its timeout"));
-                }
-                Err(e) => return Err(err(e)),
-            };
-            outcome_dict(py, &out)
+            match outs {
+                Ok(v) => v.iter().map(|o| job_dict(py, o)).collect(),
+                Err((i, e)) if e != "TIMEOUT" && e != "INTERRUPT" => Err(PyValueError::new_err((i, e))),
+                Err((_, e)) => Err(run_error(e)),
+            }
         }
 
         /// legality.js `checkPlacement`: {legal, reason, object}.
@@ -329,6 +310,125 @@ mod python {
 
     thread_local! {
         static INTERRUPT: std::cell::RefCell<Option<PyErr>> = const { std::cell::RefCell::new(None) };
+    }
+
+    /// A job of `simulate_many` as Python hands it: (tool, x, y, noise, seed).
+    type BatchJob<'py> = (Option<String>, f64, f64, Option<Bound<'py, PyDict>>, u32);
+
+    /// One placement of a request: the tool (None: nothing placed), its position, its noise.
+    struct Job {
+        tool: Option<String>,
+        x: f64,
+        y: f64,
+        noise: Option<crate::noise::Noise>,
+        seed: u32,
+    }
+
+    enum JobOut {
+        Illegal(legality::Legality),
+        Ran(rules::RunOutcome),
+    }
+
+    fn parse_noise(nd: &Bound<'_, PyDict>) -> PyResult<crate::noise::Noise> {
+        let f = |k: &str| -> PyResult<f64> {
+            match nd.get_item(k)? {
+                Some(v) if !v.is_none() => v.extract(),
+                _ => Ok(0.0),
+            }
+        };
+        Ok(crate::noise::Noise {
+            collision_direction: f("collision_direction")?,
+            collision_elasticity: f("collision_elasticity")?,
+            position_static: f("position_static")?,
+            position_moving: f("position_moving")?,
+            gravity: f("gravity")?,
+            object_density: f("object_density")?,
+            object_friction: f("object_friction")?,
+            object_elasticity: f("object_elasticity")?,
+        })
+    }
+
+    fn indexed(py: Python<'_>, i: usize, e: PyErr) -> PyErr {
+        PyValueError::new_err((i, e.value(py).to_string()))
+    }
+
+    /// A run's error as Python's: the pending signal's exception, TimeoutError, ValueError.
+    fn run_error(e: String) -> PyErr {
+        if e == "INTERRUPT" {
+            return INTERRUPT.with(|c| c.borrow_mut().take()).unwrap_or_else(|| err(e));
+        }
+        if e == "TIMEOUT" {
+            return pyo3::exceptions::PyTimeoutError::new_err("the simulation ran past its timeout");
+        }
+        err(e)
+    }
+
+    fn job_dict<'py>(py: Python<'py>, o: &JobOut) -> PyResult<Bound<'py, PyDict>> {
+        match o {
+            JobOut::Ran(r) => outcome_dict(py, r),
+            JobOut::Illegal(l) => {
+                let d = PyDict::new(py);
+                d.set_item("legal", false)?;
+                d.set_item("reason", l.reason)?;
+                d.set_item("blocker", l.object.clone())?;
+                d.set_item("success", false)?;
+                Ok(d)
+            }
+        }
+    }
+
+    impl PyLevel {
+        /// One job without the GIL: the placement rule (unless `check` is false), the noise
+        /// in the core's order, then the run with its signal and deadline checks.
+        fn run_job(
+            &self,
+            job: &Job,
+            opts: &rules::Options,
+            check: bool,
+            rule: &str,
+            deadline: Option<Instant>,
+        ) -> Result<JobOut, String> {
+            if let (Some(t), true) = (job.tool.as_deref(), check) {
+                let rules =
+                    self.rules.get_or_init(|| legality::Rules::new(&self.level)).as_ref().map_err(|e| e.clone())?;
+                let l = rules.check(&self.level, t, job.x, job.y, rule)?;
+                if !l.legal {
+                    return Ok(JobOut::Illegal(l));
+                }
+            }
+            let polys = match job.tool.as_deref() {
+                Some(t) => Some(scene::tool_polys(&self.level, t, job.x, job.y)?),
+                None => None,
+            };
+            let (mut world, mut goal) = match &job.noise {
+                None => rules::prepare(&self.level, &self.level.objects, polys.as_deref())?,
+                Some(nz) => {
+                    let mut rng = crate::rng::Rng::new(job.seed);
+                    let g = crate::noise::gravity_factor(nz, &mut rng);
+                    let (mut world, goal) = if nz.position_static > 0.0 || nz.position_moving > 0.0 {
+                        let (objs, tool) =
+                            crate::noise::perturb_positions(&self.level.objects, polys.as_deref(), nz, &mut rng)?;
+                        rules::prepare(&self.level, &objs, tool.as_deref())?
+                    } else {
+                        rules::prepare(&self.level, &self.level.objects, polys.as_deref())?
+                    };
+                    crate::noise::apply_noise(&mut world, nz, rng, g);
+                    (world, goal)
+                }
+            };
+            rules::run(&mut world, &mut goal, opts, || {
+                if let Some(d) = deadline {
+                    if Instant::now() > d {
+                        return Err("TIMEOUT".into());
+                    }
+                }
+                Python::with_gil(|py| py.check_signals()).map_err(|e| {
+                    INTERRUPT.with(|c| *c.borrow_mut() = Some(e));
+                    "INTERRUPT".to_string()
+                })
+            })
+            .map(JobOut::Ran)
+        }
     }
 
     fn outcome_dict<'py>(py: Python<'py>, o: &rules::RunOutcome) -> PyResult<Bound<'py, PyDict>> {

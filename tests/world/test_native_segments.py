@@ -99,3 +99,17 @@ def test_generated_levels_with_segments_are_bit_identical(generated):
                         differ.append((name, stop, j))
     assert not differ, f"{total - len(differ)}/{total} identical; first differing: {differ[:3]}"
     assert total == len(registry()) * SEEDS * 2 * (2 * VERDICTS + 4 * (RUNS + 1))
+
+
+def test_a_batch_in_one_call_gives_each_placements_result_in_order(generated):
+    """simulate_many hands the native core the whole batch in one call (the GIL released for
+    all of it): the same results, in the same order, as one call per placement."""
+    name, level = next((n, lv) for n, lv in generated if n.endswith("+segments"))
+    nat = native.NativeLevel(level)
+    rng = random.Random(name)
+    tools = list(level.tools)
+    jobs = [(rng.choice(tools), rng.uniform(5, 595), rng.uniform(5, 595), None, 0) for _ in range(6)]
+    jobs += [(t, x, y, NOISE_MODELS[3], 11) for t, x, y, _, _ in jobs[:3]] + [(None, 0.0, 0.0, None, 0)]
+    batch = nat._lv.simulate_many(jobs, 20.0, False, True)
+    one = [nat.simulate_core(t, (x, y), stop_early=False, path=True, noise=n, seed=s) for t, x, y, n, s in jobs]
+    assert [key(a) for a in batch] == [key(b) for b in one]

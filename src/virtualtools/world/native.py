@@ -207,40 +207,49 @@ class NativeEngine:
         what = bridge.describe_request({"op": op, "jobs": jobs})
         deadline = None if timeout is None else time.monotonic() + timeout
         lv = self._level(level_key, level_dict)
+        if op == "simulate":
+            return {"ok": True, "results": self._simulate_batch(lv, jobs, payload, timeout, deadline, what)}
         out = []
         for i, job in enumerate(jobs):
             x, y = job["pos"]
             try:
-                if op == "legal":
-                    out.append(lv.check(job["tool"], float(x), float(y), payload.get("rule") or "chipmunk7"))
-                    continue
-                o = payload.get("options") or {}
-                left = None
-                if deadline is not None:
-                    left = deadline - time.monotonic()
-                    if left <= 0:
-                        raise TimeoutError
-                out.append(
-                    lv.simulate(
-                        job["tool"],
-                        float(x),
-                        float(y),
-                        float(o.get("maxTime", 20.0)),
-                        bool(o.get("stopEarly", True)),
-                        bool(o.get("recordPath", False)),
-                        o.get("finalState", True) is not False,
-                        left,
-                        bool(o.get("skipLegality", False)),
-                        o.get("legality") or "chipmunk7",
-                        job.get("noise"),
-                        int(job.get("seed") or 0),
-                    )
-                )
-            except TimeoutError:
-                raise EngineError(f"{what} took longer than the timeout of {timeout:g} s") from None
+                out.append(lv.check(job["tool"], float(x), float(y), payload.get("rule") or "chipmunk7"))
             except (ValueError, RuntimeError) as e:
                 raise EngineError(f"{what} failed in the native core: placement {i} ({_what(job)}): {e}") from None
         return {"ok": True, "results": out}
+
+    @staticmethod
+    def _simulate_batch(lv, jobs, payload, timeout, deadline, what) -> list[dict[str, Any]]:
+        """The whole batch in one call to the extension, the GIL released for all of it (the
+        results in the jobs' order, each as ``simulate`` gives it)."""
+        o = payload.get("options") or {}
+        batch = [
+            (job["tool"], float(job["pos"][0]), float(job["pos"][1]), job.get("noise"), int(job.get("seed") or 0))
+            for job in jobs
+        ]
+        try:
+            left = None if deadline is None else deadline - time.monotonic()
+            if left is not None and left <= 0:
+                raise TimeoutError
+            return lv.simulate_many(
+                batch,
+                float(o.get("maxTime", 20.0)),
+                bool(o.get("stopEarly", True)),
+                bool(o.get("recordPath", False)),
+                o.get("finalState", True) is not False,
+                left,
+                bool(o.get("skipLegality", False)),
+                o.get("legality") or "chipmunk7",
+            )
+        except TimeoutError:
+            raise EngineError(f"{what} took longer than the timeout of {timeout:g} s") from None
+        except (ValueError, RuntimeError) as e:
+            if len(e.args) == 2 and isinstance(e.args[0], int):
+                i, msg = e.args
+                raise EngineError(
+                    f"{what} failed in the native core: placement {i} ({_what(jobs[i])}): {msg}"
+                ) from None
+            raise EngineError(f"{what} failed in the native core: {e}") from None
 
     def close(self) -> None:
         with self._lock:
