@@ -2,8 +2,9 @@
 
     .venv/bin/python benchmarks/simulation.py [--placements 200] [--rounds 5] [--batch 2000] [--repeats 3]
 
-1. Per placement, one core, side by side in this run: the deterministic engine (rules, bridge,
-   fast paths, engine speed patches), the same placement with SSUP's collision noise, the engine
+1. Per placement, one core, side by side in this run: the deterministic engine (the native core
+   when it is built, else the node worker: rules, fast paths, engine speed patches), the same on
+   the node worker (VT_ENGINE=node), the same placement with SSUP's collision noise, the engine
    on stock chipmunk-js (no speed patches), and two references that step the same scene for the
    full 20 s with no rules: a bare loop of stock chipmunk-js and one of pymunk 7.
 2. Throughput of simulate_many on a batch of noisy simulations: serial, the process pool on all
@@ -23,6 +24,26 @@ from virtualtools import NoiseModel, simulate, simulate_many
 from virtualtools.world.executors import ProcessPool, resolve_executor
 
 
+def on_node(fn, *args, **kwargs):
+    """``fn`` on the node worker (VT_ENGINE=node), whatever the default engine is."""
+    old = os.environ.get("VT_ENGINE")
+    os.environ["VT_ENGINE"] = "node"
+    try:
+        return fn(*args, **kwargs)
+    finally:
+        if old is None:
+            del os.environ["VT_ENGINE"]
+        else:
+            os.environ["VT_ENGINE"] = old
+
+
+def engine_name() -> str:
+    """Which core the default workloads run on."""
+    from virtualtools.world import native
+
+    return "native core" if type(native.engine()).__name__ == "NativeEngine" else "node core"
+
+
 def per_placement(n: int, rounds: int = 5) -> None:
     """Every placement is run once per round by each workload; a placement's figure is its
     median over rounds (the first round, with V8 still compiling for each new level, counts
@@ -32,6 +53,7 @@ def per_placement(n: int, rounds: int = 5) -> None:
     levels = {name: load(name) for name in {p[0] for p in placements}}
     workloads = {
         "det": lambda lv, t, p, i: simulate(lv, t, p, path=False),
+        "node": lambda lv, t, p, i: on_node(simulate, lv, t, p, path=False),
         "noisy": lambda lv, t, p, i: simulate_many(lv, [(t, p)], noise, [i]),
         "stock": lambda lv, t, p, i: simulate_on_stock(lv, t, p),
         "bare": lambda lv, t, p, i: bare_chipmunk(lv, t, p),
@@ -53,14 +75,15 @@ def per_placement(n: int, rounds: int = 5) -> None:
                     name, tool, x, y = placements[i]
                     times[k][i].append(timed(workloads[k], levels[name], tool, (x, y), i))
     per = {k: [statistics.median(t) for t in times[k]] for k in workloads}
-    d, z, s, b, p = (median_ms(per[k]) for k in workloads)
+    d, j, z, s, b, p = (median_ms(per[k]) for k in workloads)
     # The same ratios placement by placement (each measured next to its reference): less
     # sensitive to the machine's load drifting during the run.
-    paired = {r: statistics.median(x / y for x, y in zip(per["det"], per[r])) for r in ("bare", "pymunk")}
+    paired = {r: statistics.median(x / y for x, y in zip(per["det"], per[r])) for r in ("node", "bare", "pymunk")}
     print(f"{n} human placements on the 20 paper levels, one core, medians over placements of {rounds} rounds:")
-    print(f"  deterministic engine      {d:7.2f} ms")
+    print(f"  deterministic engine      {d:7.2f} ms   ({engine_name()})")
+    print(f"  the same on the node core {j:7.2f} ms   engine / node = {d / j:.3f}   per placement {paired['node']:.3f}")
     print(f"  noisy (0.2 / 0.2)         {z:7.2f} ms   = {z / d:.2f} x deterministic")
-    print(f"  engine, stock chipmunk-js {s:7.2f} ms   speed patches save {1 - d / s:.0%}")
+    print(f"  engine, stock chipmunk-js {s:7.2f} ms   speed patches save {1 - j / s:.0%} (node core)")
     print(f"  bare chipmunk-js, 20 s    {b:7.2f} ms   engine / bare = {d / b:.3f}", end="")
     print(f"   per placement {paired['bare']:.3f}")
     print(f"  bare pymunk 7, 20 s       {p:7.2f} ms   engine / bare pymunk = {d / p:.3f}", end="")
