@@ -98,7 +98,10 @@ BOUNDS: dict[str, Bound] = {
     "epsilon": Bound(0.0, 1.0),
     "learning_rate": Bound(0.05, 2.0, log=True),
     "sigma_x": Bound(2.0, 100.0, log=True),
-    "sigma_y": Bound(20.0, 600.0, log=True),
+    # "Relatively uniform in y" (S2.1): below ~150 px the prior puts almost no mass on the legal
+    # places of some tools (the joint refit's first candidates with sigma_y 23-128 could not play
+    # Shafts_A/B or Falling_B: no legal draw in 12,800), so the range starts at the hand fit's 200.
+    "sigma_y": Bound(200.0, 1000.0, log=True),
     "noise_direction": Bound(0.0, 0.6),
     "noise_elasticity": Bound(0.0, 0.6),
 }
