@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import socket
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -201,3 +202,18 @@ def executor_arg(name: str) -> str | int:
     """An ``--executor`` option's value as the executors take it: a number of processes as an
     int, a name (serial, pool, ray) as given (world/executors.py checks it)."""
     return int(name) if name.isdigit() else name
+
+
+def listening_socket(host: str, port: int) -> socket.socket:
+    """A socket bound to ``host:port`` for a server to serve on, bound before anything is printed
+    or opened, so that a port in use is said first, as a CliError naming it."""
+    sock = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+    except OSError as e:
+        sock.close()
+        raise CliError(
+            f"cannot listen on {host}:{port}: {e.strerror or e} (another server there? choose --port)"
+        ) from None
+    return sock

@@ -3,14 +3,13 @@ folder), with ``vtools check`` and SSUP's solvability offered from the server.""
 
 from __future__ import annotations
 
-import socket
 import webbrowser
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from ..cli_support import CliError, in_range
+from ..cli_support import CliError, in_range, listening_socket
 
 
 def edit(
@@ -44,15 +43,7 @@ def edit(
         raise CliError(f"{root}: no such folder")
     if level is not None and level.resolve().parent != root.resolve():
         raise CliError(f"{level} is not in the level folder {root}; give --folder its folder, or leave it out")
-    sock = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
-    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    try:
-        sock.bind((host, port))
-    except OSError as e:
-        sock.close()
-        raise CliError(
-            f"cannot listen on {host}:{port}: {e.strerror or e} (another server there? choose --port)"
-        ) from None
+    sock = listening_socket(host, port)
     try:
         app = create_editor_app(root, checks=editor_checks(), start=level.name if level else None)
     except BaseException:

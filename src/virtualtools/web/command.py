@@ -6,7 +6,6 @@ import copy
 import gc
 import os
 import secrets
-import socket
 from pathlib import Path
 from typing import Annotated
 
@@ -28,7 +27,7 @@ def serve(
     """Serve the browser experiment: the game page at /, the admin at /admin. Prints the design,
     a participant link and the admin link; a port in use (or any other start-up failure) is one
     line on stderr and exit 1."""
-    from ..cli_support import CliError
+    from ..cli_support import listening_socket
     from ..errors import DependencyNotInstalled
 
     try:
@@ -41,15 +40,7 @@ def serve(
             f"vtools serve needs the 'web' extra: pip install 'virtualtools[web]' ({e})"
         ) from e
     # The socket first: a port in use is said before anything is printed or opened.
-    sock = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
-    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    try:
-        sock.bind((host, port))
-    except OSError as e:
-        sock.close()
-        raise CliError(
-            f"cannot listen on {host}:{port}: {e.strerror or e} (another server there? choose --port)"
-        ) from None
+    sock = listening_socket(host, port)
     try:
         token = admin_token or secrets.token_urlsafe(18)
         from .resim import NICE

@@ -33,7 +33,7 @@ from ..errors import LevelError, VirtualToolsError
 from ..world.bridge import bundle_path
 from ..world.level import Level, level_from_text
 from .editor_jobs import Jobs, Progress
-from .errors import Conflict, Invalid, NotFound, WebError
+from .errors import Conflict, Invalid, NotFound, WebError, invalid_request
 from .server import STATIC, BodyLimit
 
 MAX_LEVEL_BYTES = 1024 * 1024  # the bundled levels are under 20 KiB; the published ones under 10 KiB
@@ -150,13 +150,7 @@ def create_editor_app(folder: str | Path, *, checks: EditorChecks | None = None,
     async def _refused(_req: Request, e: VirtualToolsError):
         return JSONResponse({"detail": str(e)}, status_code=400)
 
-    @app.exception_handler(RequestValidationError)
-    async def _invalid(_req: Request, e: RequestValidationError):
-        parts = []
-        for err in e.errors()[:5]:
-            loc = ".".join(str(p) for p in err["loc"] if p != "body")
-            parts.append(f"{loc or 'body'}: {err['msg']}")
-        return JSONResponse({"detail": "; ".join(parts)}, status_code=422)
+    app.add_exception_handler(RequestValidationError, invalid_request)
 
     @app.get("/", include_in_schema=False)
     def index():

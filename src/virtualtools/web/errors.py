@@ -31,3 +31,14 @@ class Conflict(WebError):
 
 class Invalid(WebError):
     status = 422
+
+
+async def invalid_request(_request: Any, e: Any) -> Any:
+    """FastAPI's RequestValidationError as one 422 line naming each bad field (at most five)."""
+    from fastapi.responses import JSONResponse
+
+    parts = []
+    for err in e.errors()[:5]:
+        loc = ".".join(str(p) for p in err["loc"] if p != "body")
+        parts.append(f"{loc or 'body'}: {err['msg']}")
+    return JSONResponse({"detail": "; ".join(parts)}, status_code=422)

@@ -20,7 +20,7 @@ from fastapi.staticfiles import StaticFiles
 
 from ..world.bridge import bundle_path
 from . import export
-from .errors import Forbidden, NotFound, WebError
+from .errors import Forbidden, NotFound, WebError, invalid_request
 from .experiment import Experiment
 from .fastroute import FastEvents
 from .schemas import CompleteRequest, EventIn, StartRequest, describe
@@ -103,13 +103,7 @@ def create_app(
     async def _web_error(_req: Request, e: WebError):
         return JSONResponse({"detail": str(e), **e.extra}, status_code=e.status)
 
-    @app.exception_handler(RequestValidationError)
-    async def _invalid(_req: Request, e: RequestValidationError):
-        parts = []
-        for err in e.errors()[:5]:
-            loc = ".".join(str(p) for p in err["loc"] if p != "body")
-            parts.append(f"{loc or 'body'}: {err['msg']}")
-        return JSONResponse({"detail": "; ".join(parts)}, status_code=422)
+    app.add_exception_handler(RequestValidationError, invalid_request)
 
     # -- the page -----------------------------------------------------------------------------
 
