@@ -16,11 +16,11 @@ from .world import (
     simulate_many,
     simulate_no_action,
 )
-from .world.versions import CHIPMUNK_JS_VERSION, engine_info, engine_version
+from .world.versions import CHIPMUNK_JS_VERSION as CHIPMUNK_JS_VERSION  # kept as an attribute, not in __all__
 from .world.versions import PACKAGE_VERSION as __version__
+from .world.versions import engine_info, engine_version
 
 __all__ = [
-    "CHIPMUNK_JS_VERSION",
     "EngineError",
     "IllegalReason",
     "Legality",
