@@ -21,6 +21,12 @@ mod python {
     use pyo3::types::{PyDict, PyList};
     use std::time::Instant;
 
+    /// The instant `seconds` from now; None (no deadline) for a timeout too long to represent, such as
+    /// 1e300 s, which `Duration::from_secs_f64` would panic on (the node worker treats it as none).
+    fn deadline_after(seconds: f64) -> Option<Instant> {
+        std::time::Duration::try_from_secs_f64(seconds.max(0.0)).ok().and_then(|d| Instant::now().checked_add(d))
+    }
+
     fn err(e: String) -> PyErr {
         PyValueError::new_err(e)
     }
@@ -193,7 +199,7 @@ mod python {
             }
             let opts = rules::Options { max_time, stop_early, record_path, final_state };
             let job = Job { tool: tool.map(str::to_string), x, y, noise: noise.map(parse_noise).transpose()?, seed };
-            let deadline = timeout.map(|t| Instant::now() + std::time::Duration::from_secs_f64(t));
+            let deadline = timeout.and_then(deadline_after);
             let out = py.allow_threads(|| self.run_job(&job, &opts, !skip_legality, rule, deadline));
             match out {
                 Ok(o) => job_dict(py, &o),
@@ -228,7 +234,7 @@ mod python {
                 let noise = noise.as_ref().map(parse_noise).transpose().map_err(|e| indexed(py, i, e))?;
                 batch.push(Job { tool, x, y, noise, seed });
             }
-            let deadline = timeout.map(|t| Instant::now() + std::time::Duration::from_secs_f64(t));
+            let deadline = timeout.and_then(deadline_after);
             let outs: Result<Vec<JobOut>, (usize, String)> = py.allow_threads(|| {
                 batch
                     .iter()
