@@ -39,17 +39,25 @@ REQUEST_TIME: Counter = Counter()  # seconds per engine operation ("simulate", "
 
 
 def _timed_requests() -> None:
-    """Time every engine request of this process by operation."""
-    request = bridge.Engine.request
+    """Time every engine request of this process by operation, on the node worker and on the
+    native core (whose legality checks for the prior are ``check_xy`` calls)."""
+    from virtualtools.world import native
 
-    def timed(self, op, *args, **kwargs):
-        t0 = time.perf_counter()
-        try:
-            return request(self, op, *args, **kwargs)
-        finally:
-            REQUEST_TIME[op] += time.perf_counter() - t0
+    def wrap(cls, name, op=None):
+        real = getattr(cls, name)
 
-    bridge.Engine.request = timed
+        def timed(self, *args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return real(self, *args, **kwargs)
+            finally:
+                REQUEST_TIME[op or args[0]] += time.perf_counter() - t0
+
+        setattr(cls, name, timed)
+
+    wrap(bridge.Engine, "request")
+    wrap(native.NativeEngine, "request")
+    wrap(native.NativeEngine, "check_xy", "legal")
 
 
 def main() -> None:

@@ -18,7 +18,7 @@ mod python {
     use crate::scene::{self, GCond, Kind, Level, Obj};
     use pyo3::exceptions::PyValueError;
     use pyo3::prelude::*;
-    use pyo3::types::{PyDict, PyList};
+    use pyo3::types::{PyBytes, PyDict, PyList};
     use std::time::Instant;
 
     /// The instant `seconds` from now; None (no deadline) for a timeout too long to represent, such as
@@ -104,6 +104,32 @@ mod python {
             let rules =
                 self.rules.get_or_init(|| legality::Rules::new(&self.level)).as_ref().map_err(|e| err(e.clone()))?;
             rules.check(&self.level, tool, x, y, rule).map_err(err)
+        }
+
+        /// `check_one` at each position of `xy` (f64 pairs, native-endian), the GIL released.
+        fn check_positions(
+            &self,
+            py: Python<'_>,
+            tool: &str,
+            xy: &[u8],
+            rule: &str,
+        ) -> PyResult<Vec<legality::Legality>> {
+            if !xy.len().is_multiple_of(16) {
+                return Err(err(format!("positions: {} bytes is not a whole number of (x, y) f64 pairs", xy.len())));
+            }
+            let rules =
+                self.rules.get_or_init(|| legality::Rules::new(&self.level)).as_ref().map_err(|e| err(e.clone()))?;
+            let level = &self.level;
+            py.allow_threads(|| {
+                xy.chunks_exact(16)
+                    .map(|p| {
+                        let x = f64::from_ne_bytes(p[..8].try_into().unwrap());
+                        let y = f64::from_ne_bytes(p[8..].try_into().unwrap());
+                        rules.check(level, tool, x, y, rule)
+                    })
+                    .collect::<Result<Vec<_>, String>>()
+            })
+            .map_err(err)
         }
 
         fn world(&self, tool: Option<&str>, x: f64, y: f64) -> PyResult<scene::World> {
@@ -263,6 +289,34 @@ mod python {
             d.set_item("reason", l.reason)?;
             d.set_item("object", l.object)?;
             Ok(d)
+        }
+
+        /// The placement rule for `tool` at many positions, the GIL released: `xy` holds the
+        /// positions as native-endian f64 pairs (numpy's `tobytes` of an (n, 2) array); returns one
+        /// byte per position (1 where legal), and each position's reason and blocking object
+        /// (None where legal), as `check` gives them.
+        #[pyo3(signature = (tool, xy, rule="chipmunk7"))]
+        #[allow(clippy::type_complexity)]
+        fn check_xy<'py>(
+            &self,
+            py: Python<'py>,
+            tool: &str,
+            xy: &[u8],
+            rule: &str,
+        ) -> PyResult<(Bound<'py, PyBytes>, Vec<Option<&'static str>>, Vec<Option<String>>)> {
+            let out = self.check_positions(py, tool, xy, rule)?;
+            let legal: Vec<u8> = out.iter().map(|l| l.legal as u8).collect();
+            let reasons = out.iter().map(|l| l.reason).collect();
+            let objects = out.into_iter().map(|l| l.object).collect();
+            Ok((PyBytes::new(py, &legal), reasons, objects))
+        }
+
+        /// `check_xy`'s verdicts alone: one byte per position, 1 where legal.
+        #[pyo3(signature = (tool, xy, rule="chipmunk7"))]
+        fn legal_mask<'py>(&self, py: Python<'py>, tool: &str, xy: &[u8], rule: &str) -> PyResult<Bound<'py, PyBytes>> {
+            let out = self.check_positions(py, tool, xy, rule)?;
+            let legal: Vec<u8> = out.iter().map(|l| l.legal as u8).collect();
+            Ok(PyBytes::new(py, &legal))
         }
 
         /// Steps the level with `tool` placed at (x, y) (None: nothing placed) for `max_time`

@@ -158,13 +158,13 @@ def test_a_level_keeps_its_columns_while_a_sweep_plays_many_other_levels(monkeyp
     import virtualtools.agents.prior as prior_module
 
     checked = []
-    real = prior_module.check_many
+    real = prior_module.check_positions
 
-    def counting(level, actions, **kw):
-        checked.append(len(actions))
-        return real(level, actions, **kw)
+    def counting(level, tool, xy, **kw):
+        checked.append(len(xy))
+        return real(level, tool, xy, **kw)
 
-    monkeypatch.setattr(prior_module, "check_many", counting)
+    monkeypatch.setattr(prior_module, "check_positions", counting)
     monkeypatch.setattr(prior_module, "_COLUMNS", type(prior_module._COLUMNS)())
     # A draw inside the ball is moved under it: at x = 300 that needs the tool's column there.
     draw = np.array([[300.0, 290.0]])

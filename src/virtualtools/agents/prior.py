@@ -31,7 +31,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..portable import exp, ndtr, ndtri
-from ..world import IllegalReason, Level, check_many
+from ..world import IllegalReason, Level, check_positions
 from ..world.objects import Ball, Compound, Container, Poly, Segment, WorldObject
 from .base import AgentError
 
@@ -89,7 +89,7 @@ class _Prior:
         raise NotImplementedError
 
     def _legal(self, tool: str, pts: np.ndarray) -> np.ndarray:
-        return np.array([c.legal for c in check_many(self.level, [(tool, (x, y)) for x, y in pts.tolist()])], bool)
+        return check_positions(self.level, tool, pts)[0]
 
     def _legalise(self, tool: str, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The draws to keep (possibly moved) and which of them are usable: here, legal ones."""
@@ -164,12 +164,11 @@ class ObjectPrior(_Prior):
         illegal one down under what it overlaps; one with nothing legal below is dropped."""
         pts = pts.copy()
         pts[:, 1] = np.clip(pts[:, 1], *self._y_range(tool))
-        checks = check_many(self.level, [(tool, (x, y)) for x, y in pts.tolist()])
-        legal = np.array([c.legal for c in checks], bool)
+        legal, why, blocker = check_positions(self.level, tool, pts, reasons=True)
         # Only a draw that overlaps a dynamic object is moved; one that overlaps a static object,
         # a no-placement region or a goal area is drawn again (module docstring).
         dynamic = set(self.names)
-        bad = np.flatnonzero([c.reason is IllegalReason.OVERLAP and c.blocker in dynamic for c in checks])
+        bad = np.flatnonzero([w is IllegalReason.OVERLAP and b in dynamic for w, b in zip(why, blocker)])
         if not len(bad):
             return pts, legal
         x, y = pts[bad, 0], pts[bad, 1]

@@ -6,7 +6,15 @@ from .noise import NoiseModel
 from .objects import Ball, Block, Compound, Container, Goal, Poly, Segment, WorldObject
 from .outcome import IllegalReason, Legality, Outcome, Path
 from .reward import baseline_distance, reward
-from .simulate import check_many, check_placement, is_legal, simulate, simulate_many, simulate_no_action
+from .simulate import (
+    check_many,
+    check_placement,
+    check_positions,
+    is_legal,
+    simulate,
+    simulate_many,
+    simulate_no_action,
+)
 
 __all__ = [
     "Ball",
@@ -33,6 +41,7 @@ __all__ = [
     "reward",
     "check_many",
     "check_placement",
+    "check_positions",
     "resolve_executor",
     "is_legal",
     "load_level",

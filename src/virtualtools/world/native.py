@@ -15,6 +15,8 @@ import time
 from collections import OrderedDict
 from typing import Any
 
+import numpy as np
+
 from ..errors import EngineError
 from . import bridge
 from .bridge import MAX_LOADED
@@ -217,6 +219,23 @@ class NativeEngine:
             except (ValueError, RuntimeError) as e:
                 raise EngineError(f"{what} failed in the native core: placement {i} ({_what(job)}): {e}") from None
         return {"ok": True, "results": out}
+
+    def check_xy(
+        self, level_key: str, level_dict: dict, tool: str, xy: np.ndarray, rule: str, *, reasons: bool = False
+    ) -> tuple[np.ndarray, list | None, list | None]:
+        """The placement rule for ``tool`` at each row of ``xy`` (float64, shape (n, 2)) in one
+        call, the GIL released: whether each is legal, and with ``reasons`` each one's reason and
+        blocking object (None where legal), as the ``legal`` request gives them."""
+        lv = self._level(level_key, level_dict)
+        buf = np.ascontiguousarray(xy, dtype=np.float64).tobytes()
+        try:
+            if reasons:
+                legal, why, blocker = lv.check_xy(tool, buf, rule)
+            else:
+                legal, why, blocker = lv.legal_mask(tool, buf, rule), None, None
+        except (ValueError, RuntimeError) as e:
+            raise EngineError(f"checking {len(xy)} placements of {tool} failed in the native core: {e}") from None
+        return np.frombuffer(legal, dtype=np.uint8).astype(bool), why, blocker
 
     @staticmethod
     def _simulate_batch(lv, jobs, payload, timeout, deadline, what) -> list[dict[str, Any]]:

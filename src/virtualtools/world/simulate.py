@@ -246,6 +246,42 @@ def check_many(
     return out
 
 
+def check_positions(
+    level: Level, tool: str, positions: Any, *, rule: str = "chipmunk7", reasons: bool = False
+) -> tuple[np.ndarray, list[IllegalReason | None] | None, list[str | None] | None]:
+    """:func:`check_many` for one tool at many positions (an (n, 2) array), as arrays: whether
+    each is legal and, with ``reasons``, each one's reason and blocking object (None where
+    legal; else None for both). The same verdicts, without a request and a :class:`Legality`
+    per placement: SSUP's prior makes some 20,000 checks a run. On the native core it is one
+    call; on the node core, :func:`check_many`."""
+    if rule not in LEGALITY_RULES:
+        raise PlacementError(f"rule must be one of {list(LEGALITY_RULES)}, got {rule!r}")
+    tool = _tool(level, tool)
+    try:
+        xy = np.asarray(positions, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise PlacementError(f"positions must be an (n, 2) array of numbers, got {positions!r}") from None
+    if xy.ndim != 2 or xy.shape[1] != 2:
+        raise PlacementError(f"positions must be an (n, 2) array of (x, y), got shape {xy.shape}")
+    if not np.isfinite(xy).all():
+        raise PlacementError("a position must be finite; positions holds NaN or infinity")
+    eng = core_engine()
+    if not hasattr(eng, "check_xy"):  # the node core: the requests check_many makes
+        checks = check_many(level, [(tool, (x, y)) for x, y in xy.tolist()], rule=rule)
+        legal = np.array([c.legal for c in checks], bool)
+        if not reasons:
+            return legal, None, None
+        return legal, [c.reason for c in checks], [c.blocker for c in checks]
+    key, d = level.engine_payload()
+    try:
+        legal, why, blocker = eng.check_xy(key, d, tool, xy, rule, reasons=reasons)
+    except EngineError as e:
+        raise EngineError(f"checking placements on level {level.name or key[:12]!r}: {e}") from None
+    if not reasons:
+        return legal, None, None
+    return legal, [None if w is None else IllegalReason(w) for w in why], blocker
+
+
 def check_placement(level: Level, tool: str, position: Sequence[float], *, rule: str = "chipmunk7") -> Legality:
     """The placement rule for one placement; see :func:`check_many`."""
     return check_many(level, [(tool, position)], rule=rule)[0]
