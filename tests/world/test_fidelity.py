@@ -4,6 +4,7 @@ and the final state of every distinct legal placement to the last bit."""
 from __future__ import annotations
 
 import csv
+import os
 from collections import defaultdict
 
 import pandas as pd
@@ -13,6 +14,8 @@ from virtualtools import load_level
 from virtualtools import simulate_many as simulate_many_
 from virtualtools.experiment.humans import EXACT_FLOATS
 from virtualtools.experiment.replay import LAUNCH_SWAP, read_humans, replay_humans
+from virtualtools.world import native
+from virtualtools.world.executors import ProcessPool
 
 
 def simulate_many(*args, **kw):
@@ -23,11 +26,28 @@ def simulate_many(*args, **kw):
 pytestmark = [pytest.mark.fidelity, pytest.mark.slow]
 
 
+@pytest.fixture(scope="module", params=["native", "node"])
+def core(request):
+    """Every test here runs on both implementations of the engine (issue #27): the native core
+    and the node worker (the JS core). The pool is made here, under ``VT_ENGINE``, so that its
+    workers run on the implementation under test."""
+    if request.param == "native" and not native.available():
+        pytest.skip("the native extension vtnative is not built (make native): the node core is tested alone")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("VT_ENGINE", request.param)
+        pool = ProcessPool(2)
+        try:
+            assert list(pool.map(os.getenv, ["VT_ENGINE"])) == [request.param]
+            yield pool
+        finally:
+            pool.close()
+
+
 @pytest.fixture(scope="module")
-def replay(tool_games):
+def replay(tool_games, core):
     humans = read_humans(tool_games / "data" / "original_levels" / "humans" / "FullGameSuccessData.csv")
     dirs = [tool_games / "levels" / "Original", tool_games / "levels" / "Fork"]
-    return replay_humans(humans, dirs, trial_map=LAUNCH_SWAP, executor=2)
+    return replay_humans(humans, dirs, trial_map=LAUNCH_SWAP, executor=core)
 
 
 def test_replay_reproduces_the_recorded_outcomes(replay):
@@ -66,7 +86,7 @@ def test_success_times_match_the_original_engine(replay, tool_games):
     assert (mine == theirs).all(), won[mine != theirs][["trial", "tool", "x", "y", "engine_time", "js_time"]]
 
 
-def test_final_states_are_bit_identical(tool_games):
+def test_final_states_are_bit_identical(tool_games, core):
     by_level = defaultdict(list)
     with open(tool_games / "reference" / "final_states.csv") as f:
         for row in csv.DictReader(f):
@@ -78,7 +98,7 @@ def test_final_states_are_bit_identical(tool_games):
         path = next(p for p in (tool_games / "levels").glob(f"*/{name}.json"))
         level = load_level(path)
         outcomes = simulate_many(
-            level, [(r["tool"], (float(r["x"]), float(r["y"]))) for r in rows], executor=2, stop_early=False
+            level, [(r["tool"], (float(r["x"]), float(r["y"]))) for r in rows], executor=core, stop_early=False
         )
         for r, o in zip(rows, outcomes):
             want = {}
