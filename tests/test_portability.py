@@ -65,18 +65,30 @@ def settings() -> dict[str, dict[str, str]]:
 @cache
 def _results(tmp: str) -> dict[str, dict]:
     """The workload's report under each setting (and the paper sweeps, when the levels are there)."""
-    out = {}
-    for name, extra in settings().items():
-        env = {k: v for k, v in os.environ.items() if k not in SCRUB} | extra
-        report = Path(tmp) / f"{name}.json"
-        cmd = [sys.executable, str(WORKLOAD), str(report)]
-        if PAPER.is_dir():
-            (Path(tmp) / name).mkdir()
-            cmd += ["--paper", str(PAPER), "--paper-out", str(Path(tmp) / name)]
-        done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=1200)
-        assert done.returncode == 0, f"{name}: {done.stderr[-3000:]}"
-        out[name] = json.loads(report.read_text()) | {"dir": str(Path(tmp) / name)}
-    return out
+    # The settings run side by side (each is its own process tree), so their serial parts overlap.
+    procs = {}
+    try:
+        for name, extra in settings().items():
+            env = {k: v for k, v in os.environ.items() if k not in SCRUB} | extra
+            cmd = [sys.executable, str(WORKLOAD), str(Path(tmp) / f"{name}.json")]
+            if PAPER.is_dir():
+                (Path(tmp) / name).mkdir()
+                cmd += ["--paper", str(PAPER), "--paper-out", str(Path(tmp) / name)]
+            err = open(Path(tmp) / f"{name}.stderr", "w+")
+            procs[name] = (subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=err), err)
+        out = {}
+        for name, (proc, err) in procs.items():
+            rc = proc.wait(timeout=1200)
+            err.seek(0)
+            assert rc == 0, f"{name}: {err.read()[-3000:]}"
+            out[name] = json.loads((Path(tmp) / f"{name}.json").read_text()) | {"dir": str(Path(tmp) / name)}
+        return out
+    finally:
+        for proc, err in procs.values():
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+            err.close()
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,9 @@ from playwright.sync_api import Error as PlaywrightError
 from serverproc import ServerProcess
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
-INTERLEAVINGS = int(os.environ.get("VTOOLS_INTERLEAVINGS", "40"))  # per store; the closing note ran 200
+# Seeded interleavings per store; each store plays its own seeds (SQLite 0..N-1, PostgreSQL
+# N..2N-1), so the suite covers 2N distinct mixtures. A closing note ran 200 per store.
+INTERLEAVINGS = int(os.environ.get("VTOOLS_INTERLEAVINGS", "20"))
 
 
 @pytest.fixture
@@ -167,11 +169,12 @@ def test_a_slow_network(server, browser):
     ctx.close()
 
 
-def test_random_mixtures_of_all_of_it(server, browser):
+def test_random_mixtures_of_all_of_it(server, browser, db_url):
     """Seeded random interleavings: tabs and devices opened, placements, take-overs, reloads,
     closes, offline spells and slow answers, one participant each; then every page's log
     against the store."""
-    for seed in range(INTERLEAVINGS):
+    first = INTERLEAVINGS if db_url.startswith("postgresql") else 0
+    for seed in range(first, first + INTERLEAVINGS):
         interleave(server, browser, seed)
 
 
