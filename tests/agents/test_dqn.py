@@ -6,6 +6,8 @@ package never imports torch, and says how to get it, are in test_dqn_optional.py
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -205,9 +207,49 @@ def test_train_dqn_command_writes_the_model_logs_and_plot(tmp_path):
     r = subprocess.run(cmd + small + ["--resume"], env=env, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     assert load_checkpoint(out)[1]["steps_done"] == 40
-    assert list(pd.read_csv(tmp_path / "m.log.csv")["step"]) == [20, 40, 40]  # the log appended to
+    assert list(pd.read_csv(tmp_path / "m.log.csv")["step"]) == [20, 40]  # the row after the checkpoint again
     r = subprocess.run(cmd + small + ["--device", "tpu"], env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--device is cpu, cuda" in r.stderr
+
+
+@pytest.mark.slow
+def test_a_stopped_training_resumed_from_its_checkpoint_is_the_uninterrupted_one(levels, tmp_path):
+    """A step checkpoint carries the optimiser, the replay buffer (here wrapped round) and the
+    random streams, and the checkpoint falls mid-epoch: resuming from it gives the network an
+    uninterrupted training gives, bit for bit, and the same logs."""
+    import shutil
+
+    cfg = TrainConfig(steps=120, eps_steps=80, epoch=20, checkpoint_every=50, buffer=40, seed=5)
+    torch.set_num_threads(1)
+    whole = train(levels, levels[:1], cfg, tmp_path / "whole" / "m.pt")
+    stopped = tmp_path / "stopped"
+    stopped.mkdir()
+
+    # A run killed at step 110: its step-50 and step-100 checkpoints and its logs up to then.
+    def stop(step, rec):
+        if step == 110:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train(levels, levels[:1], cfg, stopped / "m.pt", progress=stop)
+    assert not (stopped / "m.pt").exists() and (stopped / "m.step100.pt").exists()
+    (stopped / "m.step100.pt").unlink()  # resume from the earlier one: more to play again
+    resumed = train(levels, levels[:1], cfg, stopped / "m.pt", init=stopped / "m.step50.pt")
+    for (k, a), b in zip(whole["net"].state_dict().items(), resumed["net"].state_dict().values()):
+        assert torch.equal(a, b), k
+    assert np.array_equal(whole["replay"], resumed["replay"])
+    for name in ("m.log.csv", "m.val.csv"):
+        a = pd.read_csv(tmp_path / "whole" / name).drop(columns="seconds", errors="ignore")
+        b = pd.read_csv(stopped / name).drop(columns="seconds", errors="ignore")
+        pd.testing.assert_frame_equal(a, b)
+    assert list(pd.read_csv(stopped / "m.log.csv")["step"]) == [20, 40, 60, 80, 100, 120]
+    # A finished model carries no training state (it stays small); from it, or from another
+    # configuration, only the weights and the step count go on.
+    shutil.copy(stopped / "m.step50.pt", tmp_path / "other.pt")
+    other = train(levels, levels[:1], replace(cfg, buffer=30), tmp_path / "o.pt", init=tmp_path / "other.pt")
+    assert len(other["replay"]) == 30 and load_checkpoint(tmp_path / "o.pt")[1]["steps_done"] == 120
+    assert not all(torch.equal(a, b) for a, b in zip(whole["net"].parameters(), other["net"].parameters()))
+    assert set(torch.load(stopped / "m.pt", weights_only=True)) == {"format", "grid", "state_dict", "info"}
 
 
 @pytest.mark.slow

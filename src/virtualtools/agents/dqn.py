@@ -187,14 +187,28 @@ def random_action(legal: np.ndarray, rng: np.random.Generator) -> tuple[int, int
 
 
 # ----- checkpoints --------------------------------------------------------------------------
-def save_checkpoint(path: str | Path, net: QNet, info: dict[str, Any]) -> None:
-    """The weights and a plain record of how they were trained (``info``: JSON-like values)."""
+def save_checkpoint(path: str | Path, net: QNet, info: dict[str, Any], training: dict[str, Any] | None = None) -> None:
+    """The weights and a plain record of how they were trained (``info``: JSON-like values);
+    ``training``: what a stopped training needs to go on exactly as if it had not stopped (the
+    optimiser, the replay buffer, the random streams: dqn_train.py), kept in the step
+    checkpoints and left out of a finished model."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_suffix(p.suffix + ".tmp")
     weights = {k: v.detach().cpu() for k, v in net.state_dict().items()}  # loadable without a GPU
-    torch.save({"format": 1, "grid": net.grid, "state_dict": weights, "info": info}, tmp)
+    ck = {"format": 1, "grid": net.grid, "state_dict": weights, "info": info}
+    if training is not None:
+        ck["training"] = training
+    torch.save(ck, tmp)
     tmp.replace(p)
+
+
+def load_training_state(path: str | Path) -> dict[str, Any] | None:
+    """The training state a step checkpoint holds (:func:`save_checkpoint`), or None for a
+    finished model or a checkpoint written before step checkpoints carried it."""
+    ck = torch.load(Path(path), map_location="cpu", weights_only=True)
+    state = ck.get("training") if isinstance(ck, dict) else None
+    return state if isinstance(state, dict) else None
 
 
 def load_checkpoint(path: str | Path) -> tuple[QNet, dict[str, Any]]:

@@ -32,6 +32,7 @@ from .dqn import (
     greedy,
     level_input,
     load_checkpoint,
+    load_training_state,
     random_action,
     save_checkpoint,
     to_tensors,
@@ -163,10 +164,14 @@ def train(
     """Train a :class:`QNet` from scratch (seeded). Returns the network, the training inputs,
     the replay rows, the last epoch's record, the per-step losses and the log files.
     ``device`` ("cpu", "cuda") holds the network; the physics always runs on the CPU.
-    ``init``: continue from a checkpoint of this training (its weights and step count; the
-    epsilon schedule goes on from there, the optimiser and the replay buffer start afresh,
-    and the logs are appended to). It runs on one thread with torch's deterministic algorithms
-    (``dqn.deterministic_torch``), so the same seed gives the same network on this machine."""
+    ``init``: continue from a checkpoint of this training. A step checkpoint of the same
+    configuration carries the optimiser, the replay buffer and the random streams, so the
+    training goes on exactly as if it had not stopped (the same network, bit for bit); from a
+    finished model or another configuration only the weights and the step count carry on (the
+    epsilon schedule goes on from there, the optimiser and the buffer start afresh). The logs
+    keep their rows up to the checkpoint's step and continue from it. It runs on one thread
+    with torch's deterministic algorithms (``dqn.deterministic_torch``), so the same seed gives
+    the same network on this machine."""
     if not train_levels:
         raise AgentError("no training levels")
     with deterministic_torch():
@@ -175,14 +180,17 @@ def train(
 
 def _train(train_levels, val_levels, cfg, out, info, progress, device, init) -> dict[str, Any]:
     torch.manual_seed(cfg.seed)
-    net, start = QNet(), 1
+    net, start, state = QNet(), 1, None
     if init is not None:
         net, done = load_checkpoint(init)
         start = int(done.get("steps_done", 0)) + 1
         if start > cfg.steps:
             raise AgentError(f"{init}: already trained for {start - 1} steps; ask for more than {cfg.steps}")
+        state = load_training_state(init)
+        if state is not None and state.get("train") != asdict(cfg):
+            state = None  # another configuration: the weights carry on, the rest starts afresh
     net = net.to(device)
-    # A resumed run draws a stream of its own; a fresh one the seed's.
+    # Without a saved state a resumed run draws a stream of its own; a fresh one the seed's.
     rng = np.random.default_rng(cfg.seed if start == 1 else [cfg.seed, start])
     opt = torch.optim.RMSprop(net.parameters(), lr=cfg.lr)
     tr = [level_input(lv) for lv in train_levels]
@@ -192,29 +200,55 @@ def _train(train_levels, val_levels, cfg, out, info, progress, device, init) -> 
     # Replay: (level index, tool, cell, reward), a ring of cfg.buffer rows.
     buf = np.zeros((cfg.buffer, 4))
     n_buf = 0
+    ep_rewards: dict[str, list[float]] = {t: [] for t in names}
+    ep_losses: list[float] = []
+    if state is not None:
+        opt.load_state_dict(state["optimizer"])
+        n_buf = int(state["n_buf"])
+        rows = state["buffer"].numpy()
+        buf[: len(rows)] = rows
+        rng.bit_generator.state = state["rng"]
+        torch.set_rng_state(state["torch_rng"])
+        ep_rewards = {t: list(state["ep_rewards"].get(t, [])) for t in names}
+        ep_losses = list(state["ep_losses"])
     stem = out.with_suffix("")
+    out.parent.mkdir(parents=True, exist_ok=True)
     log_path, val_path = Path(f"{stem}.log.csv"), Path(f"{stem}.val.csv")
     log_cols = ["epoch", "step", "epsilon", "loss", "reward_all", *[f"reward_{t}" for t in names], "seconds"]
     val_cols = ["step", "all", *sorted({template_of(i.level) for i in va})]
     mode = "a" if init is not None and log_path.exists() and val_path.exists() else "w"
+    elapsed = 0.0  # the seconds of the training before this start
+    if mode == "a":  # rows a stopped run wrote after its checkpoint are played again: drop them
+        elapsed = _keep_rows(log_path, start - 1)
+        _keep_rows(val_path, start - 1)
     log_f, val_f = open(log_path, mode, newline=""), open(val_path, mode, newline="")
     log_w, val_w = csv.writer(log_f), csv.writer(val_f)
     if mode == "w":
         log_w.writerow(log_cols)
         val_w.writerow(val_cols)
-    ep_rewards: dict[str, list[float]] = {t: [] for t in names}
-    ep_losses: list[float] = []
     losses: list[float] = []
     record: dict[str, Any] = {}
     t0 = time.time()
     base = {"train": asdict(cfg), "templates": names, "train_levels": len(tr), "val_levels": len(va), **(info or {})}
 
-    def checkpoint(step: int, path: Path) -> None:
+    def checkpoint(step: int, path: Path, resumable: bool) -> None:
         acc = validate(net, va) if va else {}
         if va:
             val_w.writerow([step] + [acc.get(c, "") for c in val_cols[1:]])
             val_f.flush()
-        save_checkpoint(path, net, {**base, "steps_done": step, "validation": acc})
+        training = None
+        if resumable:
+            training = {
+                "train": asdict(cfg),
+                "optimizer": _on_cpu(opt.state_dict()),
+                "n_buf": n_buf,
+                "buffer": torch.from_numpy(buf[: min(n_buf, cfg.buffer)].copy()),
+                "rng": rng.bit_generator.state,
+                "torch_rng": torch.get_rng_state(),
+                "ep_rewards": ep_rewards,
+                "ep_losses": ep_losses,
+            }
+        save_checkpoint(path, net, {**base, "steps_done": step, "validation": acc}, training)
 
     try:
         for step in range(start, cfg.steps + 1):
@@ -248,17 +282,17 @@ def _train(train_levels, val_levels, cfg, out, info, progress, device, init) -> 
                     "loss": float(np.mean(ep_losses)),
                     "reward_all": float(np.mean(allr)),
                     **{f"reward_{t}": float(np.mean(v)) if v else "" for t, v in ep_rewards.items()},
-                    "seconds": round(time.time() - t0, 1),
+                    "seconds": round(elapsed + time.time() - t0, 1),
                 }
                 log_w.writerow([record[c] for c in log_cols])
                 log_f.flush()
                 ep_rewards = {t: [] for t in names}
                 ep_losses = []
             if step % cfg.checkpoint_every == 0 and step < cfg.steps:
-                checkpoint(step, Path(f"{stem}.step{step}.pt"))
+                checkpoint(step, Path(f"{stem}.step{step}.pt"), resumable=True)
             if progress:
                 progress(step, record)
-        checkpoint(cfg.steps, out)
+        checkpoint(cfg.steps, out, resumable=False)
     finally:
         log_f.close()
         val_f.close()
@@ -271,6 +305,35 @@ def _train(train_levels, val_levels, cfg, out, info, progress, device, init) -> 
         "log": log_path,
         "val": val_path,
     }
+
+
+def _on_cpu(x: Any) -> Any:
+    """An optimiser's state with its tensors on the CPU (a checkpoint loads without a GPU)."""
+    if isinstance(x, torch.Tensor):
+        return x.detach().cpu()
+    if isinstance(x, dict):
+        return {k: _on_cpu(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_on_cpu(v) for v in x]
+    return x
+
+
+def _keep_rows(path: Path, last_step: int) -> float:
+    """Keep a training log's header and its rows up to ``last_step``; returns the last kept
+    row's ``seconds`` (0 when it has none)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    head, body = (rows[0], rows[1:]) if rows else ([], [])
+    col = head.index("step") if "step" in head else None
+    kept = [r for r in body if col is None or (r and r[col].isdigit() and int(r[col]) <= last_step)]
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerows([head, *kept] if head else [])
+    if kept and "seconds" in head:
+        try:
+            return float(kept[-1][head.index("seconds")])
+        except ValueError:
+            return 0.0
+    return 0.0
 
 
 def plot_training(log_csv: str | Path, val_csv: str | Path, png: str | Path) -> Path:
