@@ -25,7 +25,8 @@ from virtualtools.agents.dqn import (  # noqa: E402
     load_checkpoint,
     save_checkpoint,
 )
-from virtualtools.agents.dqn_train import TrainConfig, batch_loss, plot_training, train  # noqa: E402
+from virtualtools.agents.dqn_figures import plot_training  # noqa: E402
+from virtualtools.agents.dqn_train import TrainConfig, batch_loss, train  # noqa: E402
 from virtualtools.envs.levels import SUITE_DIR  # noqa: E402
 from virtualtools.experiment.runner import COLUMNS, load_levels, run_sweep  # noqa: E402
 from virtualtools.world import load_level  # noqa: E402
@@ -137,7 +138,7 @@ def test_the_bundled_checkpoint_is_labelled_as_brief():
 
 
 def test_fig9b_groups_models_by_training_regime(tmp_path):
-    from virtualtools.agents.dqn_train import plot_regimes, regime_accuracy
+    from virtualtools.agents.dqn_figures import plot_regimes, regime_accuracy
 
     ck = {
         "basic": {"templates": ["Basic"], "validation": {"Basic": 0.8, "Table": 0.1, "all": 0.45}},

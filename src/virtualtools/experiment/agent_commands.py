@@ -139,7 +139,8 @@ def train_dqn_cmd(
     """Train S3's DQN on generated levels; writes OUT, checkpoints, the logs and a Fig. 9-style plot."""
     try:
         from ..agents import dqn  # first: without torch this raises the error that says how to install it
-        from ..agents.dqn_train import TrainConfig, generated_levels, plot_training, train
+        from ..agents.dqn_figures import plot_training
+        from ..agents.dqn_train import TrainConfig, generated_levels, train
 
         torch = dqn.torch
         torch.set_num_threads(threads)
@@ -218,7 +219,7 @@ def plot_dqn_cmd(
     """Fig. 9B: validation accuracy per template of models trained within, across and on all templates."""
     try:
         from ..agents.dqn import load_checkpoint
-        from ..agents.dqn_train import plot_regimes
+        from ..agents.dqn_figures import plot_regimes
 
         png = plot_regimes({str(p): load_checkpoint(p)[1] for p in checkpoints}, out, title)
     except VirtualToolsError as e:

@@ -90,7 +90,8 @@ def train_stage(out: Path, plan: Plan, ex: Any, resume: bool, say: Say) -> str:
     stopped training continues from its last checkpoint. Returns the model's path for the
     agent's configuration."""
     from ..agents.dqn import load_checkpoint
-    from ..agents.dqn_train import TrainConfig, plot_training, train
+    from ..agents.dqn_figures import plot_training
+    from ..agents.dqn_train import TrainConfig, train
 
     d = out / "dqn"
     d.mkdir(parents=True, exist_ok=True)
