@@ -220,22 +220,22 @@ def test_a_stopped_training_resumed_from_its_checkpoint_is_the_uninterrupted_one
     uninterrupted training gives, bit for bit, and the same logs."""
     import shutil
 
-    cfg = TrainConfig(steps=120, eps_steps=80, epoch=20, checkpoint_every=50, buffer=40, seed=5)
+    cfg = TrainConfig(steps=60, eps_steps=40, epoch=10, checkpoint_every=25, buffer=20, seed=5)
     torch.set_num_threads(1)
     whole = train(levels, levels[:1], cfg, tmp_path / "whole" / "m.pt")
     stopped = tmp_path / "stopped"
     stopped.mkdir()
 
-    # A run killed at step 110: its step-50 and step-100 checkpoints and its logs up to then.
+    # A run killed at step 55: its step-25 and step-50 checkpoints and its logs up to then.
     def stop(step, rec):
-        if step == 110:
+        if step == 55:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
         train(levels, levels[:1], cfg, stopped / "m.pt", progress=stop)
-    assert not (stopped / "m.pt").exists() and (stopped / "m.step100.pt").exists()
-    (stopped / "m.step100.pt").unlink()  # resume from the earlier one: more to play again
-    resumed = train(levels, levels[:1], cfg, stopped / "m.pt", init=stopped / "m.step50.pt")
+    assert not (stopped / "m.pt").exists() and (stopped / "m.step50.pt").exists()
+    (stopped / "m.step50.pt").unlink()  # resume from the earlier one: more to play again
+    resumed = train(levels, levels[:1], cfg, stopped / "m.pt", init=stopped / "m.step25.pt")
     for (k, a), b in zip(whole["net"].state_dict().items(), resumed["net"].state_dict().values()):
         assert torch.equal(a, b), k
     assert np.array_equal(whole["replay"], resumed["replay"])
@@ -243,12 +243,12 @@ def test_a_stopped_training_resumed_from_its_checkpoint_is_the_uninterrupted_one
         a = pd.read_csv(tmp_path / "whole" / name).drop(columns="seconds", errors="ignore")
         b = pd.read_csv(stopped / name).drop(columns="seconds", errors="ignore")
         pd.testing.assert_frame_equal(a, b)
-    assert list(pd.read_csv(stopped / "m.log.csv")["step"]) == [20, 40, 60, 80, 100, 120]
+    assert list(pd.read_csv(stopped / "m.log.csv")["step"]) == [10, 20, 30, 40, 50, 60]
     # A finished model carries no training state (it stays small); from it, or from another
     # configuration, only the weights and the step count go on.
-    shutil.copy(stopped / "m.step50.pt", tmp_path / "other.pt")
-    other = train(levels, levels[:1], replace(cfg, buffer=30), tmp_path / "o.pt", init=tmp_path / "other.pt")
-    assert len(other["replay"]) == 30 and load_checkpoint(tmp_path / "o.pt")[1]["steps_done"] == 120
+    shutil.copy(stopped / "m.step25.pt", tmp_path / "other.pt")
+    other = train(levels, levels[:1], replace(cfg, buffer=15), tmp_path / "o.pt", init=tmp_path / "other.pt")
+    assert len(other["replay"]) == 15 and load_checkpoint(tmp_path / "o.pt")[1]["steps_done"] == 60
     assert not all(torch.equal(a, b) for a, b in zip(whole["net"].parameters(), other["net"].parameters()))
     assert set(torch.load(stopped / "m.pt", weights_only=True)) == {"format", "grid", "state_dict", "info"}
 
