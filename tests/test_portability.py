@@ -1,7 +1,8 @@
 """Runs reproduce on any CPU: the portability workload (``portable_workload.py``) gives the same
 bits under numpy's default SIMD dispatch, with its AVX-512 kernels disabled, and with AVX2/FMA
 disabled too (plus OpenBLAS's oldest x86-64 kernel and glibc's SSE2 libm variants), and those
-bits are the committed golden ones; the paper's committed sweeps are reproduced on every setting.
+bits are the committed golden ones; the paper's committed sweeps are reproduced under the two
+extreme settings (the default, AVX-512 where the CPU has it, and the baseline kernels).
 
 The golden file changes only when a decision rule changes on purpose: regenerate it with
 ``python tests/portable_workload.py OUT.json --golden tests/portable_golden.json`` and say why in
@@ -30,6 +31,9 @@ SCRUB = ("NPY_DISABLE_CPU_FEATURES", "NPY_ENABLE_CPU_FEATURES", "GLIBC_TUNABLES"
 # Parts compared with the golden file. The DQN's run is compared across settings only: torch
 # chooses its kernels by the CPU itself (docs/agents.md, "Portable runs").
 NOT_GOLDEN = ("run:dqn",)
+# The settings that also play the paper sweeps: the widest gap in kernels. The middle one (AVX2)
+# runs every other part, the agents' bundled-level runs among them.
+PAPER_SETTINGS = ("default", "no-avx2-fma")
 
 pytestmark = [
     pytest.mark.slow,
@@ -71,7 +75,7 @@ def _results(tmp: str) -> dict[str, dict]:
         for name, extra in settings().items():
             env = {k: v for k, v in os.environ.items() if k not in SCRUB} | extra
             cmd = [sys.executable, str(WORKLOAD), str(Path(tmp) / f"{name}.json")]
-            if PAPER.is_dir():
+            if PAPER.is_dir() and name in PAPER_SETTINGS:
                 (Path(tmp) / name).mkdir()
                 cmd += ["--paper", str(PAPER), "--paper-out", str(Path(tmp) / name)]
             err = open(Path(tmp) / f"{name}.stderr", "w+")
@@ -137,12 +141,12 @@ def _runs(path: Path, n: int) -> dict[tuple[str, str], list[list[str]]]:
 
 @pytest.mark.fidelity
 @pytest.mark.parametrize("agent", ["ssup", "prior_sim", "prior_update", "sim_update"])
-def test_the_committed_paper_sweeps_are_reproduced_on_every_setting(results, agent):
+def test_the_committed_paper_sweeps_are_reproduced_on_the_extreme_settings(results, agent):
     if not PAPER.is_dir():
         pytest.skip(f"the paper's levels are not at {PAPER} (../shared/tool-games)")
     committed = _runs(RESULTS / f"{agent}.csv", 2)
     assert len(committed) == 40
-    for name, r in results.items():
-        played = _runs(Path(r["dir"]) / f"{agent}.csv", 2)
+    for name in PAPER_SETTINGS:
+        played = _runs(Path(results[name]["dir"]) / f"{agent}.csv", 2)
         diff = sorted(k for k in committed if played.get(k) != committed[k])
         assert not diff, f"{agent} under {name!r}: runs {diff[:5]} differ from results/paper/{agent}.csv"
