@@ -20,6 +20,7 @@ from virtualtools.agents.dqn import (  # noqa: E402
     DQNAgent,
     QNet,
     cell_positions,
+    draw,
     greedy,
     level_input,
     load_checkpoint,
@@ -111,6 +112,8 @@ def test_checkpoint_errors_name_the_file(tmp_path):
     assert load_checkpoint(tmp_path / "ok.pt")[1] == {"label": "test"}
     with pytest.raises(AgentError, match="unknown DQN parameter"):
         DQNAgent.from_config({"lr": 1})
+    with pytest.raises(AgentError, match="exclude_last must be true or false"):
+        DQNAgent.from_config({"exclude_last": "yes"})
 
 
 @pytest.mark.slow
@@ -172,6 +175,41 @@ def test_updating_moves_the_policy_towards_rewarded_placements(levels):
         reinforce(n, torch.optim.SGD(n.parameters(), lr=0.01), inp, t, c, r, 0.1)
         q_t, q_c = policy(n, inp, 0.1)
         assert np.sign(q_t[t] * q_c[t, c] - p_t[t] * p_c[t, c]) == sign
+
+
+def test_a_draw_never_returns_the_excluded_action():
+    rng = np.random.default_rng(0)
+    legal = np.ones((3, 4), bool)
+    p_tool = np.array([0.9, 0.05, 0.05])
+    p_cells = np.array([[0.997, 0.001, 0.001, 0.001]] * 3)
+    draws = [draw(p_tool, p_cells, legal, (0, 0), rng) for _ in range(300)]
+    assert (0, 0) not in draws
+    # The rest keeps its proportions: here the same cell with another tool (97 % of the mass left).
+    assert draws.count((1, 0)) + draws.count((2, 0)) > 0.9 * len(draws)
+    free = [draw(p_tool, p_cells, legal, None, rng) for _ in range(300)]
+    assert free.count((0, 0)) > 0.8 * len(free)
+    # All the policy's mass on the excluded action (rounded to zero elsewhere): uniform over the rest.
+    only = np.zeros((3, 4))
+    only[0, 0] = 1.0
+    rest = {draw(np.array([1.0, 0, 0]), only, legal, (0, 0), rng) for _ in range(200)}
+    assert (0, 0) not in rest and len(rest) > 5
+    # One legal action in all: it is repeated rather than nothing drawn.
+    single = np.zeros((3, 4), bool)
+    single[0, 0] = True
+    assert draw(np.array([1.0, 0, 0]), only, single, (0, 0), rng) == (0, 0)
+
+
+def test_a_run_never_places_the_action_it_has_just_tried(levels):
+    from virtualtools.agents.base import play
+
+    agent = DQNAgent.from_config({})  # the bundled checkpoint
+    later = 0
+    for seed in range(6):
+        attempts = play(agent, levels[0], seed=seed, max_attempts=6)
+        pairs = list(zip(attempts, attempts[1:]))
+        later += len(pairs)
+        assert all((a.tool, a.position) != (b.tool, b.position) for a, b in pairs)
+    assert later >= 10  # the level is not solved at once, so the rule was exercised
 
 
 def test_a_run_learns_on_a_copy(levels):

@@ -21,7 +21,16 @@ each a 2-layer MLP with 100 hidden units. Images are the environments' rasters
    position head each regress to the observed reward (no bootstrapped target, no target net).
 5. "+ Updating": the policy is softmax(Q_tool / T) over tools and softmax(Q_pos / T) over the
    chosen tool's legal cells; after each placement, one REINFORCE step (-r log pi(a)) with plain
-   SGD of step ``learning_rate`` on a copy of the network. T and the step are not given.
+   SGD of step ``learning_rate`` on a copy of the network. The step is not given (0.01 here).
+6. Read from the published runs (``altmod_dqn.csv``, 250 runs per level), since S3 does not say:
+   a. The placement just tried is never drawn next: 0 of the 36,076 later placements repeat it,
+      while 43 % repeat one tried earlier [``exclude_last``]. The tool and cell are drawn jointly
+      from the policy with that one action removed. Without the rule, -r log pi with a near
+      miss's positive reward makes the failure likelier and the run retries it: 53 % of our later
+      placements did, and the row scored worse than guessing (results/paper/README.md).
+   b. T = 0.3: the published first placements are spread thin (the commonest first placement of a
+      level is 6 % of its runs, averaged over the levels); with our network T = 0.3 gives 7 %,
+      T = 0.1 gives 37 %.
 """
 
 from __future__ import annotations
@@ -242,12 +251,14 @@ class DQNConfig:
 
     model: str = ""
     """A checkpoint of vtools train-dqn; empty: the bundled, briefly trained one (data/)."""
-    temperature: float = 0.1
-    """Softmax temperature of the policy over the Q values (not given in the paper)."""
+    temperature: float = 0.3
+    """Softmax temperature of the policy over the Q values (not given in the paper; note 6b)."""
     learning_rate: float = 0.01
     """SGD step of the online policy-gradient update (not given in the paper)."""
     update: bool = True
     """False: the trained prior alone, no online updating."""
+    exclude_last: bool = True
+    """Never draw the placement just tried next, as the published runs (note 6a); False allows it."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, str):
@@ -256,8 +267,9 @@ class DQNConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (math.isfinite(v) and v > 0):
                 raise AgentError(f"DQNConfig.{name} must be a positive number, got {v!r}")
-        if not isinstance(self.update, bool):
-            raise AgentError(f"DQNConfig.update must be true or false, got {self.update!r}")
+        for name in ("update", "exclude_last"):
+            if not isinstance(getattr(self, name), bool):
+                raise AgentError(f"DQNConfig.{name} must be true or false, got {getattr(self, name)!r}")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -285,7 +297,8 @@ class DQNAgent:
 
     @classmethod
     def from_config(cls, d: dict[str, Any], source: str = "config") -> DQNAgent:
-        """The agent from a flat table (``model``, ``temperature``, ``learning_rate``, ``update``)."""
+        """The agent from a flat table (``model``, ``temperature``, ``learning_rate``, ``update``,
+        ``exclude_last``)."""
         known = {f.name for f in fields(DQNConfig)}
         extra = sorted(set(d) - known)
         if extra:
@@ -301,15 +314,42 @@ class DQNAgent:
         inp = _cached_input(env.level)
         net = copy.deepcopy(self.net)  # each run learns on its own copy
         opt = torch.optim.SGD(net.parameters(), lr=cfg.learning_rate)
+        last: tuple[int, int] | None = None
         while not env.done:
             with torch.no_grad():
                 p_tool, p_cells = policy(net, inp, cfg.temperature)
-            t = int(rng.choice(N_TOOLS, p=p_tool))
-            c = int(rng.choice(p_cells.shape[1], p=p_cells[t]))
+            t, c = draw(p_tool, p_cells, inp.legal, last if cfg.exclude_last else None, rng)
             out, r = env.act(*inp.action(t, c))
+            last = (t, c)
             if out.success or env.done or not cfg.update:
                 continue
             reinforce(net, opt, inp, t, c, r, cfg.temperature)
+
+
+def draw(
+    p_tool: np.ndarray,
+    p_cells: np.ndarray,
+    legal: np.ndarray,
+    exclude: tuple[int, int] | None,
+    rng: np.random.Generator,
+) -> tuple[int, int]:
+    """One (tool, cell) from the joint policy P(tool) P(cell | tool), without ``exclude`` (note 6a).
+
+    Where the policy puts no mass outside ``exclude`` (it can round to zero), the draw is uniform
+    over the other legal actions; a level with one legal action repeats it.
+    """
+    joint = p_tool[:, None] * p_cells
+    if exclude is not None:
+        joint[exclude] = 0.0
+    total = portable.seq_sum(joint.ravel())  # a fixed order: SIMD must not move the draw
+    if not total > 0:
+        joint = legal.astype(float)
+        if exclude is not None and joint.sum() > 1:
+            joint[exclude] = 0.0
+        total = portable.seq_sum(joint.ravel())
+    k = int(rng.choice(joint.size, p=joint.ravel() / total))
+    t, c = divmod(k, joint.shape[1])
+    return t, c
 
 
 def _log_policy(net: QNet, inp: LevelInput, temperature: float) -> tuple[torch.Tensor, torch.Tensor]:

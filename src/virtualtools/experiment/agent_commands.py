@@ -28,7 +28,7 @@ def run_cmd(
         typer.Option(
             help=(
                 "Agent parameters (JSON or TOML): SSUP's (fitted where absent); paramtune adds "
-                "TuneConfig's; dqn: model, temperature, learning_rate, update"
+                "TuneConfig's; dqn: model, temperature, learning_rate, update, exclude_last"
             )
         ),
     ] = None,
