@@ -52,6 +52,33 @@ def test_parameters_and_fidelities_are_checked(people, tmp_path):
         Search("ssup", load_levels(LEVELS), people, tmp_path, params=["n_init"], base=BASE)
     with pytest.raises(FitError, match="fits ssup"):
         Search("guessing", load_levels(LEVELS), people, tmp_path, params=["epsilon"])
+    with pytest.raises(FitError, match="the start is one of fitted, defaults or a configuration file, got 'best'"):
+        Search("ssup", load_levels(LEVELS), people, tmp_path, params=["epsilon"], start="best")
+
+
+def test_a_search_starts_from_the_fitted_values_or_their_unfitted_defaults(people, tmp_path):
+    from virtualtools.agents import AgentError
+    from virtualtools.agents.ssup import SSUPConfig
+
+    levels = load_levels(LEVELS)
+    fitted, unfitted = SSUPConfig.fitted(), SSUPConfig()
+    assert fitted.epsilon != unfitted.epsilon  # else this test shows nothing
+    s = Search("ssup", levels, people, tmp_path, params=["epsilon", "threshold"], base=BASE)
+    assert s.start == {"epsilon": fitted.epsilon, "threshold": fitted.threshold}
+    d = Search("ssup", levels, people, tmp_path, params=["epsilon", "threshold"], base=BASE, start="defaults")
+    assert d.start == {"epsilon": unfitted.epsilon, "threshold": unfitted.threshold}
+    assert d.on(levels[:1], tmp_path / "fold").start == d.start  # a fold's search starts where its parent does
+    # From another search's fitted.json (its other parameters ignored), or a flat table.
+    other = tmp_path / "fitted.json"
+    other.write_text(json.dumps({"parameters": {"epsilon": 0.45, "n_sims": 7}, "fit": {}}))
+    f = Search("ssup", levels, people, tmp_path, params=["epsilon", "threshold"], base=BASE, start=other)
+    assert f.start == {"epsilon": 0.45, "threshold": fitted.threshold}
+    (tmp_path / "flat.json").write_text(json.dumps({"threshold": 0.55}))
+    g = Search("ssup", levels, people, tmp_path, params=["threshold"], base=BASE, start=tmp_path / "flat.json")
+    assert g.start == {"threshold": 0.55}
+    (tmp_path / "bad.json").write_text(json.dumps({"threshold": "high"}))
+    with pytest.raises(AgentError, match="SSUPConfig.threshold must be of type float, got 'high'"):
+        Search("ssup", levels, people, tmp_path, params=["threshold"], base=BASE, start=tmp_path / "bad.json")
 
 
 @pytest.mark.slow
@@ -128,6 +155,8 @@ def test_the_sensitivity_around_the_optimum_reuses_its_runs_and_covers_every_cho
 
 @pytest.mark.slow
 def test_cross_validation_scores_each_level_by_the_fit_that_did_not_see_it(people, tmp_path):
+    from virtualtools.agents.ssup import SSUPConfig
+
     out = tmp_path / "cv" / "out"
     out.parent.mkdir()
     cmd = [*fit_cmd(out, people, "--cv", "2"), "--budget", "3"]
@@ -141,7 +170,10 @@ def test_cross_validation_scores_each_level_by_the_fit_that_did_not_see_it(peopl
         (level,) = fold["test_levels"]
         sub = out / "cv" / f"fold{fold['fold']}"
         other = next(t for t in ("Bridge_A", "Nudge_A") if t != level)
-        assert json.loads((sub / "plan.json").read_text())["levels"].keys() == {other}  # fitted without it
+        plan = json.loads((sub / "plan.json").read_text())
+        assert plan["levels"].keys() == {other}  # fitted without it
+        # ... and started from the unfitted defaults, not from values fitted on every level.
+        assert plan["start"] == {"threshold": SSUPConfig().threshold, "epsilon": SSUPConfig().epsilon}
         held = pd.read_csv(sub / "heldout.csv")
         assert set(held["Trial"]) == {level} and held["Idx"].max() == 3  # the highest fidelity's 4 runs
         assert held.groupby("Idx")["Tool"].size().ge(1).all()

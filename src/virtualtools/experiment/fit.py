@@ -18,7 +18,11 @@ history: a search stopped and resumed suggests what an uninterrupted one would.
 
 **Start.** The first candidate is the base configuration (``--config``; SSUP's fitted values
 where it is silent, moved into the range where they lie outside it), so a search begins where
-the last fit ended and can only improve on it; ``plan.json`` records it.
+the last fit ended and can only improve on it; ``plan.json`` records it. ``start="defaults"``
+takes the fitted parameters' unfitted defaults (``SSUPConfig()``'s starting guesses) instead:
+a cross-validation starts there, since the fitted values were fitted on the held-out levels too.
+A path starts from that configuration file's values (a flat table, or another search's
+``fitted.json``), SSUP's fitted ones for parameters it lacks.
 
 **Fidelities.** A candidate first plays ``fidelities[0]`` runs per level; it goes on to the next
 fidelity (its run file extended: the first runs are reused, never played again) only if its
@@ -52,11 +56,12 @@ import pandas as pd
 from ..agents.base import AgentError
 from ..errors import VirtualToolsError
 from ..world import Level
-from .runner import MAX_ATTEMPTS, make_agent, resolved, run_sweep
+from .runner import MAX_ATTEMPTS, load_config, make_agent, resolved, run_sweep
 
 FIDELITIES = (8, 32, 125)
 ETA = 3
 STARTUP = 8  # trials drawn at random before TPE models the history
+STARTS = ("fitted", "defaults")  # where the first candidate's fitted parameters come from (or a file)
 
 
 @dataclass(frozen=True)
@@ -194,7 +199,9 @@ class Search:
         base: dict[str, Any] | None = None,
         attempts: int = MAX_ATTEMPTS,
         executor: Any = None,
+        start: str | Path = "fitted",
     ):
+        from ..agents.ssup import SSUPConfig
         from ..analysis.loading import read_people
 
         if agent not in AGENTS:
@@ -207,10 +214,20 @@ class Search:
         clash = sorted(set(self.base) & set(self.params))
         if clash:
             raise FitError(f"parameter(s) {clash} are both fitted and fixed by the base configuration")
-        start = resolved(make_agent(agent, self.base))  # a bad base configuration fails now, with its message
-        # The first candidate: the base configuration's values (SSUP's fitted ones where the base is
-        # silent), moved into the search's range where they lie outside it.
-        self.start = {p: _within(BOUNDS_ALL[p], start[p]) for p in self.params}
+        first = resolved(make_agent(agent, self.base))  # a bad base configuration fails now, with its message
+        if start == "defaults":
+            first |= {p: v for p, v in SSUPConfig().to_dict().items() if p in self.params}
+        elif start != "fitted":
+            if not Path(start).is_file():
+                raise FitError(f"the start is one of {', '.join(STARTS)} or a configuration file, got {str(start)!r}")
+            given = load_config(start)
+            given = given.get("parameters", given)  # a search's fitted.json, or a flat table
+            first |= resolved(make_agent(agent, {**{p: given[p] for p in self.params if p in given}, **self.base}))
+            start = str(start)
+        # The first candidate: the base configuration's values (SSUP's fitted ones, or their
+        # defaults, where the base is silent), moved into the search's range where outside it.
+        self.start_from = start
+        self.start = {p: _within(BOUNDS_ALL[p], first[p]) for p in self.params}
         self.humans_path = Path(humans)
         self.people = read_people(self.humans_path)
         self.plan = {
@@ -259,7 +276,7 @@ class Search:
         """The same search (agent, parameters, fidelities, seed, people) on other levels, in ``out``."""
         return Search(self.agent, levels, self.humans_path, out, params=self.params, fidelities=self.fidelities,
                       eta=self.eta, seed=self.seed, base=self.base, attempts=self.attempts,
-                      executor=self.executor)  # fmt: skip
+                      executor=self.executor, start=self.start_from)  # fmt: skip
 
 
 def _optuna() -> Any:

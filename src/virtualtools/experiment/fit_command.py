@@ -28,6 +28,16 @@ def fit_cmd(
     config: Annotated[
         Path | None, typer.Option(help="Parameters held fixed (JSON or TOML; SSUP's fitted ones where absent)")
     ] = None,
+    start: Annotated[
+        str | None,
+        typer.Option(
+            help=(
+                "The first candidate: fitted (the agent's fitted values), defaults (their unfitted "
+                "starting guesses) or a configuration file (e.g. another search's fitted.json); "
+                "default fitted, and defaults with --cv"
+            )
+        ),
+    ] = None,
     executor: Annotated[str, typer.Option(help="serial, pool, a number of processes, or ray")] = "serial",
     resume: Annotated[bool, typer.Option(help="Continue the search in OUT")] = False,
     cv: Annotated[
@@ -59,8 +69,11 @@ def fit_cmd(
     if sensitivity_points == 1:
         raise CliError("--sensitivity-points is 0 (no sensitivity) or at least 2 values per parameter")
     base = load_config(config) if config else None
+    # A cross-validation must not start from values fitted on its held-out levels (fit.py, Start).
+    start = start or ("defaults" if cv is not None else "fitted")
     search = Search(agent, load_levels(levels, launch_swap=launch_swap), humans, out, params=parse_params(params),
-                    fidelities=fid, eta=eta, seed=seed, base=base, executor=executor_arg(executor))  # fmt: skip
+                    fidelities=fid, eta=eta, seed=seed, base=base, executor=executor_arg(executor),
+                    start=start)  # fmt: skip
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[best]}"))  # fmt: skip
 
