@@ -190,6 +190,39 @@ def test_cross_validation_scores_each_level_by_the_fit_that_did_not_see_it(peopl
     assert bad.returncode == 1 and "--cv is a number of folds from 2 to the number of levels (2)" in bad.stderr
 
 
+@pytest.mark.slow
+def test_the_ablations_play_the_fitted_optimum_with_one_component_off(people, tmp_path):
+    out = tmp_path / "a" / "out"
+    out.parent.mkdir()
+    cmd = [*fit_cmd(out, people, "--ablations", "--sensitivity-points", "0"), "--budget", "3"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    table = pd.read_csv(out / "ablations.csv")
+    assert list(table["ablation"]) == ["prior_sim", "prior_update", "sim_update"]
+    assert (table["separated"] == (table["ci_low"] > table["full_ci_high"])).all()
+    assert (table["ci_low"] <= table["total_abcs"]).all() and (table["total_abcs"] <= table["ci_high"]).all()
+    # The full model's score is the chosen candidate's own at the highest fidelity (4 runs).
+    fitted = json.loads((out / "fitted.json").read_text())
+    assert table["full_total_abcs"].iloc[0] == pytest.approx(fitted["fit"]["chosen"]["total_abcs"])
+    switches = {"prior_sim": ("use_update", False), "prior_update": ("use_simulator", False),
+                "sim_update": ("prior", "uniform")}  # fmt: skip
+    for name, (switch, value) in switches.items():
+        runs = pd.read_csv(out / "ablations" / f"{name}.csv")
+        assert set(runs["Trial"]) == {"Bridge_A", "Nudge_A"} and runs["Idx"].max() == 3
+        meta = json.loads((out / "ablations" / f"{name}.csv.meta.json").read_text())
+        assert meta["resolved"][switch] == value  # the component switched off
+        assert meta["resolved"]["threshold"] == fitted["parameters"]["threshold"]  # at the optimum
+        assert f"ablation {name}: total ABCS" in r.stdout
+    before = {p.name: p.read_bytes() for p in (out / "ablations").glob("*.csv")}
+    again = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0, again.stderr
+    assert {p.name: p.read_bytes() for p in (out / "ablations").glob("*.csv")} == before  # nothing played again
+    pd.testing.assert_frame_equal(pd.read_csv(out / "ablations.csv"), table)
+    bad = subprocess.run([*fit_cmd(tmp_path / "b", people, "--ablations", "--agent", "prior_sim")],
+                         capture_output=True, text=True)  # fmt: skip
+    assert bad.returncode == 1 and "--ablations checks a fit of the full SSUP" in bad.stderr
+
+
 def test_a_configuration_that_cannot_play_a_level_is_recorded_as_unplayable(tmp_path):
     """sigma_x = 2 px puts every prior draw of Bridge_B's largest tool beside an object, where it
     never fits: that candidate is unplayable, with the agent's reason, and the search says so."""

@@ -49,6 +49,15 @@ def fit_cmd(
     sensitivity_runs: Annotated[
         int | None, typer.Option(min=1, help="Runs per level in the sensitivity (default: the second-highest fidelity)")
     ] = None,
+    ablations: Annotated[
+        bool,
+        typer.Option(
+            help=(
+                "Then play SSUP's three ablations at the optimum (highest fidelity) and say whether "
+                "each fits people worse (ablations.csv)"
+            )
+        ),
+    ] = False,
     launch_swap: Annotated[bool, typer.Option(help=LAUNCH_SWAP_HELP)] = LAUNCH_SWAP_DEFAULT,
 ) -> None:
     """Fit an agent's parameters to people: a joint search (Optuna TPE), multi-fidelity
@@ -68,6 +77,8 @@ def fit_cmd(
         raise CliError(f"--fidelities is runs per level, comma-separated (e.g. 8,32,125), got {fidelities!r}") from None
     if sensitivity_points == 1:
         raise CliError("--sensitivity-points is 0 (no sensitivity) or at least 2 values per parameter")
+    if ablations and (agent != "ssup" or cv is not None):
+        raise CliError("--ablations checks a fit of the full SSUP (--agent ssup), without --cv")
     base = load_config(config) if config else None
     # A cross-validation must not start from values fitted on its held-out levels (fit.py, Start).
     start = start or ("defaults" if cv is not None else "fitted")
@@ -121,6 +132,17 @@ def fit_cmd(
 
                     run_sensitivity(search, fitted, points=sensitivity_points, runs=sensitivity_runs,
                                     progress=sens_report)  # fmt: skip
+                if ablations:
+                    from .fit_ablations import check_ablations
+
+                    abl: dict[str, int] = {}
+
+                    def abl_report(name, done, total):
+                        if name not in abl:
+                            abl[name] = bar.add_task(f"ablation {name}", total=total, best="")
+                        bar.update(abl[name], completed=done, total=total)
+
+                    checks = check_ablations(search, fitted, progress=abl_report)
     finally:
         close_shared()
     if cv is not None:
@@ -134,7 +156,14 @@ def fit_cmd(
                f"{fitted.best.runs} runs per level")  # fmt: skip
     for name in search.params:
         typer.echo(f"  {name} = {fitted.best.params[name]!r}")
+    if ablations:
+        for c in checks:
+            verdict = "worse, CIs apart" if c.separated else "CIs overlap"
+            typer.echo(f"  ablation {c.ablation}: total ABCS {c.total_abcs:.3f} [{c.ci[0]:.2f}, {c.ci[1]:.2f}] "
+                       f"against {c.full_abcs:.3f} [{c.full_ci[0]:.2f}, {c.full_ci[1]:.2f}]: {verdict} "
+                       f"(paired t p = {c.paired_t_p:.2g})")  # fmt: skip
     extra = f", {out / 'sensitivity.csv'}, {out / 'sensitivity.png'}" if sensitivity_points else ""
+    extra += f", {out / 'ablations.csv'}" if ablations else ""
     typer.echo(f"wrote {out / 'fitted.json'}, {out / 'search.csv'}, {out / 'noise.json'}, {out / 'search.png'}{extra}")
 
 
