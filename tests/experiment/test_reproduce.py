@@ -124,6 +124,25 @@ def test_a_finished_reproduction_resumes_without_playing_again(reduced: Path, da
     assert "| SSUP | 2 | 0 |" in (reduced / "REPRODUCE.md").read_text()  # nothing played again
 
 
+def test_a_run_file_removed_and_played_again_is_timed_afresh(data: Path, tmp_path: Path):
+    args = _args(data, tmp_path, "--models", "prior_update", "--runs", "1", "--replicates", "20")
+    assert run(*args).exit_code == 0
+    record = tmp_path / "reproduce.json"
+
+    def earlier_sessions(seconds: float) -> None:  # as if earlier sessions had spent this long
+        d = json.loads(record.read_text())
+        d["seconds"]["prior_update"] = seconds
+        record.write_text(json.dumps(d))
+
+    earlier_sessions(1e6)
+    assert run(*args, "--resume").exit_code == 0
+    assert json.loads(record.read_text())["seconds"]["prior_update"] >= 1e6  # resumed: the time adds
+    earlier_sessions(1e6)
+    (tmp_path / "runs" / "prior_update.csv").unlink()
+    assert run(*args, "--resume").exit_code == 0
+    assert json.loads(record.read_text())["seconds"]["prior_update"] < 1e6  # played again: its own time only
+
+
 def test_bad_input_is_one_line_of_the_projects_errors(data: Path, tmp_path: Path):
     r = run(*_args(data, tmp_path / "a", "--tier", "huge"))
     assert r.exit_code == 1 and "unknown tier 'huge'" in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -87,11 +87,13 @@ def reproduce(
     result.executor = {"kind": type(ex).__name__, "workers": int(getattr(ex, "workers", 1))}
     say = progress or (lambda stage, done, total: None)
 
-    def timed(stage: str, fn: Callable[[], Any]) -> Any:
+    def timed(stage: str, fn: Callable[[], Any], fresh: bool = False) -> Any:
         t0 = time.monotonic()
         value = fn()
-        # A resumed stage adds its time to what the earlier sessions spent on it.
-        result.seconds[stage] = round(result.seconds.get(stage, 0.0) + time.monotonic() - t0, 1)
+        # A resumed stage adds its time to what the earlier sessions spent on it; a stage whose
+        # file was removed to be played again (``fresh``) starts its count afresh.
+        before = 0.0 if fresh else result.seconds.get(stage, 0.0)
+        result.seconds[stage] = round(before + time.monotonic() - t0, 1)
         _write_record(record, plan, result, command)
         return value
 
@@ -102,7 +104,9 @@ def reproduce(
             if plan.guessing_runs:
                 path, k = run_file(out, "guessing"), plan.guessing_runs
                 played = timed(
-                    "guessing_runs", lambda p=path, k=k: sweep_stage("guessing", lv, k, p, plan, ex, resume, say)
+                    "guessing_runs",
+                    lambda p=path, k=k: sweep_stage("guessing", lv, k, p, plan, ex, resume, say),
+                    fresh=not path.exists(),
                 )
                 result.files["guessing_runs"], result.played["guessing_runs"] = path, played
             continue
@@ -114,7 +118,7 @@ def reproduce(
         def sweep(m: str = model, c: dict | None = config, p: Path = path) -> int:
             return sweep_stage(m, lv, plan.runs[m], p, plan, ex, resume, say, c)
 
-        result.files[model], result.played[model] = path, timed(model, sweep)
+        result.files[model], result.played[model] = path, timed(model, sweep, fresh=not path.exists())
     result.report = timed("report", lambda: report_stage(humans, result.files, extra, levels, out, plan, say))
     write_summary(result, plan, command)
     return result
