@@ -86,6 +86,17 @@ def test_runs_success_place_column_takes_precedence(tmp_path):
     assert sorted(out.solve_at) == [2, float("inf")]
 
 
+def test_runs_first_keeps_each_levels_first_runs(tmp_path):
+    rows = ["Basic,2,0,1,obj1,1,1", "Basic,0,0,2,obj1,1,1", "Basic,0,1,2,obj2,1,1", "Basic,1,0,11,obj3,4,4"]
+    p = _write(tmp_path, "runs.csv", RUNS + "\n".join(rows + ["UnSupport,0,0,3,obj1,1,1"]) + "\n")
+    data = read_runs(p, first=2)
+    assert sorted(data.outcomes["Basic"].solve_at) == [2, float("inf")]  # run 2 (1 attempt) left out
+    assert set(data.placements["level"]) == {"Basic", "UnSupport"}
+    assert len(read_runs(p).outcomes["Basic"].attempts) == 3
+    with pytest.raises(DataError, match="no well-formed rows"):
+        read_runs(p, first=0)
+
+
 def test_missing_columns_name_the_file(tmp_path):
     p = _write(tmp_path, "bad.csv", "Trial,Idx\nBasic,0\n")
     with pytest.raises(DataError, match=r"bad\.csv.*missing column.*TotalAttempts"):

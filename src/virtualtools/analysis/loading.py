@@ -107,8 +107,11 @@ def read_people(path: str | Path, conventions: Conventions = PAPER_CONVENTIONS, 
     return Dataset(name, str(path), outcomes, placements, notes)
 
 
-def read_runs(path: str | Path, name: str | None = None, *, cap: int = MODEL_CAP) -> Dataset:
+def read_runs(path: str | Path, name: str | None = None, *, cap: int = MODEL_CAP, first: int | None = None) -> Dataset:
     """A model run file: one row per placement, a run is (Trial, Idx) (M1-M4).
+
+    ``first``: keep only each level's runs with Idx < ``first`` (a longer sweep's first runs,
+    which are the runs a shorter sweep with the same seed plays).
 
     A run's outcome is the ``TotalAttempts`` of its first row (11 = unsolved). When the file has
     a ``SuccessPlace`` column, a run is solved at its first successful placement instead.
@@ -128,6 +131,8 @@ def read_runs(path: str | Path, name: str | None = None, *, cap: int = MODEL_CAP
     if bad.any():  # M4: truncated lines of the published files
         notes.append(f"note: {path}: {int(bad.sum())} malformed row(s) dropped")
     df = df.assign(**num)[~bad]
+    if first is not None:
+        df = df[df["Idx"] < first]
     if df.empty:
         raise DataError("no well-formed rows (need Trial, Idx and TotalAttempts on each row)", path=path)
     df = df.assign(order=np.arange(len(df)))

@@ -258,13 +258,7 @@ class Search:
         from ..analysis.loading import read_runs
         from ..analysis.metrics import compare
 
-        df = pd.read_csv(path)
-        part = path.with_name(f"{path.stem}.first{runs}.csv")
-        df[df["Idx"] < runs].to_csv(part, index=False)
-        try:
-            data = read_runs(part, name=path.stem)
-        finally:
-            part.unlink(missing_ok=True)
+        data = read_runs(path, name=path.stem, first=runs)
         levels = [t for t, _ in self.levels]
         return compare(self.people, [data], replicates=replicates, levels=levels).models[0]
 

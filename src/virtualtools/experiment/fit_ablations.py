@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 import pandas as pd
 
@@ -44,13 +43,6 @@ class AblationCheck:
     def separated(self) -> bool:
         """The ablation's CI lies wholly above (worse than) the full model's."""
         return self.ci[0] > self.full_ci[1]
-
-
-def _first_runs(source: Path, target: Path, runs: int) -> Path:
-    """``target``: the rows of ``source`` with Idx < ``runs`` (a run file's first runs)."""
-    df = pd.read_csv(source)
-    df[df["Idx"] < runs].to_csv(target, index=False)
-    return target
 
 
 def check_ablations(
@@ -80,11 +72,8 @@ def check_ablations(
         run_sweep(name, search.levels, runs, files[name], config=config, seed=search.seed, attempts=search.attempts,
                   executor=search.executor, resume=True,
                   progress=(lambda d, t, n=name: progress(n, d, t)) if progress else None)  # fmt: skip
-    full = _first_runs(search.trial_file(best.number), folder / "full.first.csv", runs)
-    try:
-        datasets = [read_runs(full, name=search.agent)] + [read_runs(files[n], name=n) for n in ABLATIONS]
-    finally:
-        full.unlink(missing_ok=True)
+    full = read_runs(search.trial_file(best.number), name=search.agent, first=runs)
+    datasets = [full] + [read_runs(files[n], name=n) for n in ABLATIONS]
     levels = [t for t, _ in search.levels]
     comparison = compare(search.people, datasets, replicates=replicates, levels=levels)
     pairs = {p.b: p for p in model_pairs(comparison) if p.metric == "abcs"}
