@@ -198,29 +198,112 @@ def test_the_ablations_play_the_fitted_optimum_with_one_component_off(people, tm
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr
     table = pd.read_csv(out / "ablations.csv")
-    assert list(table["ablation"]) == ["prior_sim", "prior_update", "sim_update"]
+    fitted = json.loads((out / "fitted.json").read_text())
+    best = fitted["fit"]["chosen"]["trial"]
+    assert list(table["ablation"]) == ["prior_sim", "prior_update", "sim_update"]  # all three, whatever they show
+    assert (table["candidate"] == best).all()
     assert (table["separated"] == (table["ci_low"] > table["full_ci_high"])).all()
     assert (table["ci_low"] <= table["total_abcs"]).all() and (table["total_abcs"] <= table["ci_high"]).all()
     # The full model's score is the chosen candidate's own at the highest fidelity (4 runs).
-    fitted = json.loads((out / "fitted.json").read_text())
     assert table["full_total_abcs"].iloc[0] == pytest.approx(fitted["fit"]["chosen"]["total_abcs"])
+    assert fitted["fit"]["ablations"]["examined"] == [best]
+    assert fitted["fit"]["ablations"]["unconstrained_best"]["trial"] == best
     switches = {"prior_sim": ("use_update", False), "prior_update": ("use_simulator", False),
                 "sim_update": ("prior", "uniform")}  # fmt: skip
+    folder = out / "ablations" / f"t{best:04d}"
     for name, (switch, value) in switches.items():
-        runs = pd.read_csv(out / "ablations" / f"{name}.csv")
+        runs = pd.read_csv(folder / f"{name}.csv")
         assert set(runs["Trial"]) == {"Bridge_A", "Nudge_A"} and runs["Idx"].max() == 3
-        meta = json.loads((out / "ablations" / f"{name}.csv.meta.json").read_text())
+        meta = json.loads((folder / f"{name}.csv.meta.json").read_text())
         assert meta["resolved"][switch] == value  # the component switched off
         assert meta["resolved"]["threshold"] == fitted["parameters"]["threshold"]  # at the optimum
-        assert f"ablation {name}: total ABCS" in r.stdout
-    before = {p.name: p.read_bytes() for p in (out / "ablations").glob("*.csv")}
+        assert f"candidate {best}: ablation {name}: total ABCS" in r.stdout
+    before = {p.name: p.read_bytes() for p in folder.glob("*.csv")}
     again = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=900)
     assert again.returncode == 0, again.stderr
-    assert {p.name: p.read_bytes() for p in (out / "ablations").glob("*.csv")} == before  # nothing played again
+    assert {p.name: p.read_bytes() for p in folder.glob("*.csv")} == before  # nothing played again
     pd.testing.assert_frame_equal(pd.read_csv(out / "ablations.csv"), table)
     bad = subprocess.run([*fit_cmd(tmp_path / "b", people, "--ablations", "--agent", "prior_sim")],
                          capture_output=True, text=True)  # fmt: skip
     assert bad.returncode == 1 and "--ablations checks a fit of the full SSUP" in bad.stderr
+    bad = subprocess.run([*fit_cmd(tmp_path / "c", people, "--ablations-among", "2")], capture_output=True, text=True)
+    assert bad.returncode == 1 and "give --ablations too" in bad.stderr
+
+    # The paper's result as a constraint: the best of the 3 best candidates whose ablations are
+    # all separated, examined in order of total ABCS, each stopped at its first overlap.
+    search = pd.read_csv(out / "search.csv")
+    complete = search[search["state"] == "complete"].sort_values(["total_abcs", "trial"])
+    among = subprocess.run([*cmd, "--resume", "--ablations-among", "3"], capture_output=True, text=True, timeout=900)
+    assert among.returncode == 0, among.stderr
+    table = pd.read_csv(out / "ablations.csv")
+    record = json.loads((out / "fitted.json").read_text())["fit"]
+    examined = record["ablations"]["examined"]
+    assert examined == list(complete["trial"])[: len(examined)] and examined[0] == best
+    assert list(dict.fromkeys(table["candidate"])) == examined
+    for number in examined:
+        rows = table[table["candidate"] == number]
+        whole = len(rows) == 3 and rows["separated"].all()
+        assert record["ablations"]["separated"][str(number)] == whole
+        if not whole:  # stopped at its first overlapping ablation
+            assert list(rows["separated"]) == [True] * (len(rows) - 1) + [False]
+    chosen = record["ablations"]["chosen"]
+    if chosen is None:  # none separated: the unconstrained best is kept, and the command says so
+        assert len(examined) == min(3, len(complete)) and record["chosen"]["trial"] == best
+        assert "none of the" in among.stderr
+    else:
+        assert chosen == examined[-1] and record["chosen"]["trial"] == chosen
+        assert table[table["chosen"]]["candidate"].unique().tolist() == [chosen]
+    assert record["ablations"]["unconstrained_best"]["trial"] == best
+
+
+def test_the_ablation_constraint_chooses_the_best_candidate_whose_ablations_are_all_separated(
+    people, tmp_path, monkeypatch
+):
+    """The choice rule alone, on stated checks: candidates in order of total ABCS, the first with
+    all three ablations separated chosen, the ones above it recorded with where they failed."""
+    from virtualtools.experiment import fit_ablations as fa
+    from virtualtools.experiment.fit import Candidate, FitResult
+
+    search = Search("ssup", load_levels(LEVELS), people, tmp_path / "out", params=["threshold"], base=BASE,
+                    fidelities=[2, 4])  # fmt: skip
+    search.out.mkdir(parents=True)
+
+    def cand(n, value, state="complete"):
+        return Candidate(n, {"threshold": 0.1 * (n + 1)}, state, {4: value} if state == "complete" else {2: value},
+                         {4: (1.0, 0.1)})  # fmt: skip
+
+    cands = [cand(0, 2.0), cand(1, 1.5), cand(2, 1.0, "pruned"), cand(3, 1.7), cand(4, 1.9)]
+    result = FitResult(search.out, cands, cands[1], {})
+    # Candidate 1 (the optimum): Prior + Simulator overlaps; candidate 3: all three apart.
+    verdicts = {1: [(2.0, 1.9)], 3: [(2.5, 2.2), (3.0, 2.2), (3.1, 2.2)]}
+
+    def fake(search_, candidate, *, stop_at_overlap, replicates, progress):
+        assert stop_at_overlap
+        return [
+            fa.AblationCheck(
+                candidate.number, name, 4, abcs, (abcs - 0.1, abcs + 0.1), full, (full - 0.5, full), 0.01, 0.02
+            )  # fmt: skip
+            for name, (abcs, full) in zip(fa.ABLATIONS, verdicts[candidate.number], strict=False)
+        ]
+
+    monkeypatch.setattr(fa, "check_candidate", fake)
+    choice = fa.check_ablations(search, result, among=3)
+    assert [c.number for c in choice.examined] == [1, 3] and choice.chosen.number == 3
+    table = pd.read_csv(search.out / "ablations.csv")
+    assert list(table["candidate"]) == [1, 3, 3, 3] and list(table["chosen"]) == [False, True, True, True]
+    assert list(table["separated"]) == [False, True, True, True]
+    chosen = fa.constrained_result(search, result, choice)
+    assert chosen.best.number == 3 and chosen.config["threshold"] == pytest.approx(0.4)
+    record = fa.ablation_record(result, choice, 3)
+    assert record["chosen"] == 3 and record["separated"] == {"1": False, "3": True}
+    assert record["unconstrained_best"] == {"trial": 1, "total_abcs": 1.5, "runs": 4}
+    # Among 1: the optimum alone, and it is kept when its ablations overlap.
+    monkeypatch.setattr(fa, "check_candidate", lambda *a, **k: fake(*a, **{**k, "stop_at_overlap": True}))
+    alone = fa.check_ablations(search, result, among=1)
+    assert [c.number for c in alone.examined] == [1] and alone.chosen is None
+    assert fa.constrained_result(search, result, alone) is result
+    with pytest.raises(FitError, match=">= 1 candidate"):
+        fa.check_ablations(search, result, among=0)
 
 
 def test_a_configuration_that_cannot_play_a_level_is_recorded_as_unplayable(tmp_path):

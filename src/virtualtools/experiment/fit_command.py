@@ -58,6 +58,16 @@ def fit_cmd(
             )
         ),
     ] = False,
+    ablations_among: Annotated[
+        int,
+        typer.Option(
+            min=1,
+            help=(
+                "With --ablations: choose the best of the N best candidates (highest fidelity) whose "
+                "three ablations all fit people worse, CIs apart; the unconstrained best stays in the record"
+            ),
+        ),
+    ] = 1,
     launch_swap: Annotated[bool, typer.Option(help=LAUNCH_SWAP_HELP)] = LAUNCH_SWAP_DEFAULT,
 ) -> None:
     """Fit an agent's parameters to people: a joint search (Optuna TPE), multi-fidelity
@@ -77,6 +87,8 @@ def fit_cmd(
         raise CliError(f"--fidelities is runs per level, comma-separated (e.g. 8,32,125), got {fidelities!r}") from None
     if sensitivity_points == 1:
         raise CliError("--sensitivity-points is 0 (no sensitivity) or at least 2 values per parameter")
+    if ablations_among > 1 and not ablations:
+        raise CliError("--ablations-among chooses by the ablation check: give --ablations too")
     if ablations and (agent != "ssup" or cv is not None):
         raise CliError("--ablations checks a fit of the full SSUP (--agent ssup), without --cv")
     base = load_config(config) if config else None
@@ -122,6 +134,22 @@ def fit_cmd(
 
                 fitted = run_search(search, budget, resume=resume, progress=search_report)
                 write_outputs(search, fitted)
+                if ablations:  # before the sensitivity: the check may choose another candidate
+                    from .fit_ablations import ablation_record, check_ablations, constrained_result
+
+                    abl: dict[str, int] = {}
+
+                    def abl_report(label, done, total):
+                        if label not in abl:
+                            abl[label] = bar.add_task(f"ablation {label}", total=total, best="")
+                        bar.update(abl[label], completed=done, total=total)
+                        if done == total and not sys.stderr.isatty():  # a log file: one line per ablation
+                            echo_err(f"{time.strftime('%H:%M:%S')} fit: ablation {label}: {total} runs played")
+
+                    choice = check_ablations(search, fitted, among=ablations_among, progress=abl_report)
+                    unconstrained = fitted
+                    fitted = constrained_result(search, fitted, choice)
+                    write_outputs(search, fitted, ablations=ablation_record(unconstrained, choice, ablations_among))
                 if sensitivity_points:
                     bars: dict[str, int] = {}
 
@@ -132,17 +160,6 @@ def fit_cmd(
 
                     run_sensitivity(search, fitted, points=sensitivity_points, runs=sensitivity_runs,
                                     progress=sens_report)  # fmt: skip
-                if ablations:
-                    from .fit_ablations import check_ablations
-
-                    abl: dict[str, int] = {}
-
-                    def abl_report(name, done, total):
-                        if name not in abl:
-                            abl[name] = bar.add_task(f"ablation {name}", total=total, best="")
-                        bar.update(abl[name], completed=done, total=total)
-
-                    checks = check_ablations(search, fitted, progress=abl_report)
     finally:
         close_shared()
     if cv is not None:
@@ -157,11 +174,17 @@ def fit_cmd(
     for name in search.params:
         typer.echo(f"  {name} = {fitted.best.params[name]!r}")
     if ablations:
-        for c in checks:
+        for c in choice.all_checks:
             verdict = "worse, CIs apart" if c.separated else "CIs overlap"
-            typer.echo(f"  ablation {c.ablation}: total ABCS {c.total_abcs:.3f} [{c.ci[0]:.2f}, {c.ci[1]:.2f}] "
-                       f"against {c.full_abcs:.3f} [{c.full_ci[0]:.2f}, {c.full_ci[1]:.2f}]: {verdict} "
-                       f"(paired t p = {c.paired_t_p:.2g})")  # fmt: skip
+            typer.echo(f"  candidate {c.candidate}: ablation {c.ablation}: total ABCS {c.total_abcs:.3f} "
+                       f"[{c.ci[0]:.2f}, {c.ci[1]:.2f}] against {c.full_abcs:.3f} [{c.full_ci[0]:.2f}, "
+                       f"{c.full_ci[1]:.2f}]: {verdict} (paired t p = {c.paired_t_p:.2g})")  # fmt: skip
+        if ablations_among > 1 and choice.chosen is None:
+            echo_err(f"warning: none of the {len(choice.examined)} best candidates has all three ablations "
+                     "separated; fitted.json keeps the unconstrained best")  # fmt: skip
+        elif choice.chosen is not None and choice.chosen.number != unconstrained.best.number:
+            typer.echo(f"  the ablations chose candidate {choice.chosen.number} over the unconstrained best "
+                       f"{unconstrained.best.number} ({unconstrained.best.value:.3f})")  # fmt: skip
     extra = f", {out / 'sensitivity.csv'}, {out / 'sensitivity.png'}" if sensitivity_points else ""
     extra += f", {out / 'ablations.csv'}" if ablations else ""
     typer.echo(f"wrote {out / 'fitted.json'}, {out / 'search.csv'}, {out / 'noise.json'}, {out / 'search.png'}{extra}")

@@ -31,8 +31,9 @@ from .runner import HEADER
 from .sweeps import sensitivity_sweep, value_file
 
 
-def write_outputs(search: Search, result: FitResult) -> None:
-    """search.csv, fitted.json and noise.json (with its plot) in the search's folder."""
+def write_outputs(search: Search, result: FitResult, *, ablations: dict[str, Any] | None = None) -> None:
+    """search.csv, fitted.json and noise.json (with its plot) in the search's folder;
+    ``ablations``: the ablation check's record for fitted.json (fit_ablations.ablation_record)."""
     rows = []
     for c in result.candidates:
         row = {"trial": c.number, "state": c.state, "runs": c.runs, "total_abcs": c.value, "why": c.why,
@@ -63,6 +64,8 @@ def write_outputs(search: Search, result: FitResult) -> None:
             },  # fmt: skip
         },
     }
+    if ablations is not None:
+        fitted["fit"]["ablations"] = ablations
     (search.out / "fitted.json").write_text(json.dumps(fitted, indent=1) + "\n")
     plot_search(search, result, noise)
 
@@ -86,13 +89,7 @@ def _bootstrap_sd(search: Search, path: Path, runs: int, replicates: int) -> flo
     from ..analysis.loading import read_runs
     from ..analysis.outcomes import CURVE_MAX_X, PAPER_CONVENTIONS
 
-    df = pd.read_csv(path)
-    part = path.with_name(f"{path.stem}.first{runs}.csv")
-    df[df["Idx"] < runs].to_csv(part, index=False)
-    try:
-        data = read_runs(part)
-    finally:
-        part.unlink(missing_ok=True)
+    data = read_runs(path, first=runs)
     rng = np.random.default_rng(0)
     total = np.zeros(replicates)
     for trial, _ in search.levels:
