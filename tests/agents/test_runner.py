@@ -149,19 +149,30 @@ def test_a_level_the_agent_cannot_play_is_refused_before_the_sweep(tmp_path):
 
 
 def test_a_sweep_recorded_before_a_parameter_existed_still_resumes(level_dir, reference, tmp_path):
-    # A parameter added later (at the default that reproduces the old code) changes nothing.
+    # A parameter added later, at the default that reproduces the old code (counterfactual: on),
+    # changes nothing.
     out = tmp_path / "runs.csv"
     out.write_bytes(reference)
     side = tmp_path / "runs.csv.meta.json"
     _sweep(level_dir, tmp_path / "fresh.csv")
-    meta = json.loads((tmp_path / "fresh.csv.meta.json").read_text())
-    del meta["resolved"]["retry_counterfactuals"]
+    fresh = json.loads((tmp_path / "fresh.csv.meta.json").read_text())
+    meta = json.loads(json.dumps(fresh))
+    del meta["resolved"]["counterfactual"]
     side.write_text(json.dumps(meta))
     assert _sweep(level_dir, out, resume=True) == 0
     assert out.read_bytes() == reference
     # Asking for another value of that parameter is another sweep.
     with pytest.raises(SweepError, match="differs in \\['config', 'resolved'\\]"):
-        _sweep_with(level_dir, out, {"retry_counterfactuals": True})
+        _sweep_with(level_dir, out, {"counterfactual": False})
+    # retry_counterfactuals came later too, and the old code did not retry (False); the fitted
+    # configuration now retries, so a record without it is a sweep the fitted model would not
+    # continue, and is refused rather than extended with other runs.
+    assert fresh["resolved"]["retry_counterfactuals"] is True
+    del meta["resolved"]["retry_counterfactuals"]
+    meta["resolved"]["counterfactual"] = True
+    side.write_text(json.dumps(meta))
+    with pytest.raises(SweepError, match="differs in \\['resolved'\\]"):
+        _sweep(level_dir, out, resume=True)
 
 
 def test_a_sweep_records_its_versions_and_resumes_under_other_ones(level_dir, reference, tmp_path):
