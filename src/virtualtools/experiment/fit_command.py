@@ -133,8 +133,9 @@ def fit_cmd(
                     log_line(f"fit: {done}/{total} candidates finished", best)
 
                 fitted = run_search(search, budget, resume=resume, progress=search_report)
-                write_outputs(search, fitted)
-                if ablations:  # before the sensitivity: the check may choose another candidate
+                if not ablations:  # with --ablations the outputs wait for the check's choice
+                    write_outputs(search, fitted)
+                else:  # before the sensitivity: the check may choose another candidate
                     from .fit_ablations import ablation_record, check_ablations, constrained_result
 
                     abl: dict[str, int] = {}
