@@ -174,13 +174,15 @@ def test_cross_validation_scores_each_level_by_the_fit_that_did_not_see_it(peopl
         assert plan["levels"].keys() == {other}  # fitted without it
         # ... and started from the unfitted defaults, not from values fitted on every level.
         assert plan["start"] == {"threshold": SSUPConfig().threshold, "epsilon": SSUPConfig().epsilon}
-        held = pd.read_csv(sub / "heldout.csv")
+        held_file = out / fold["heldout_runs"]
+        assert held_file == sub / "heldout" / f"t{fold['chosen_candidate']:04d}.csv"
+        held = pd.read_csv(held_file)
         assert set(held["Trial"]) == {level} and held["Idx"].max() == 3  # the highest fidelity's 4 runs
         assert held.groupby("Idx")["Tool"].size().ge(1).all()
         # Its held-out score is its level's ABCS from the held-out runs, recomputed here.
         mine = [lv for lv in load_levels(LEVELS) if lv[0] == level]
         s = Search("ssup", mine, people, tmp_path / "x", params=["threshold"], base=BASE)
-        row = s.score(sub / "heldout.csv", 4)
+        row = s.score(held_file, 4)
         assert table.set_index("level").loc[level, "heldout_abcs"] == pytest.approx(row.level(level).abcs)
         assert fold["test_total_abcs"] == pytest.approx(row.level(level).abcs)
     again = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=900)
@@ -188,6 +190,39 @@ def test_cross_validation_scores_each_level_by_the_fit_that_did_not_see_it(peopl
     pd.testing.assert_frame_equal(pd.read_csv(out / "cv.csv"), table)
     bad = subprocess.run([*fit_cmd(tmp_path / "bad", people, "--cv", "3")], capture_output=True, text=True)
     assert bad.returncode == 1 and "--cv is a number of folds from 2 to the number of levels (2)" in bad.stderr
+
+
+@pytest.mark.slow
+def test_a_cross_validation_given_a_larger_budget_scores_each_folds_new_choice(people, tmp_path):
+    """Resumed with a larger --budget, each fold's search goes on; a fold that now chooses another
+    candidate plays that one's held-out runs into its own file (the old choice's is another sweep)."""
+    out = tmp_path / "g" / "out"
+    out.parent.mkdir()
+    # The start, the only candidate of a budget of 1, is a poor one on fold 1's training level: act on
+    # a low imagined reward and never propose from the policy (T 0.3, epsilon 1).
+    (tmp_path / "poor.json").write_text(json.dumps({"threshold": 0.3, "epsilon": 1.0}))
+    cmd = [*fit_cmd(out, people, "--cv", "2", "--start", str(tmp_path / "poor.json"))]
+    first = subprocess.run([*cmd, "--budget", "1"], capture_output=True, text=True, timeout=900)
+    assert first.returncode == 0, first.stderr
+    before = json.loads((out / "cv.json").read_text())
+    assert [f["chosen_candidate"] for f in before["per_fold"]] == [0, 0]
+    more = subprocess.run([*cmd, "--budget", "6", "--resume"], capture_output=True, text=True, timeout=900)
+    assert more.returncode == 0, more.stderr
+    after = json.loads((out / "cv.json").read_text())
+    moved = [f for f in after["per_fold"] if f["chosen_candidate"] != 0]
+    assert moved, "no fold chose another candidate: the check needs a poorer start"
+    table = pd.read_csv(out / "cv.csv").set_index("level")
+    for fold in after["per_fold"]:
+        sub = out / "cv" / f"fold{fold['fold']}"
+        assert len(pd.read_csv(sub / "search.csv")) >= 6
+        held_file = out / fold["heldout_runs"]
+        assert held_file == sub / "heldout" / f"t{fold['chosen_candidate']:04d}.csv"
+        (level,) = fold["test_levels"]
+        mine = [lv for lv in load_levels(LEVELS) if lv[0] == level]
+        s = Search("ssup", mine, people, tmp_path / "x", params=["threshold"], base=BASE)
+        assert table.loc[level, "heldout_abcs"] == pytest.approx(s.score(held_file, 4).level(level).abcs)
+    for fold in moved:  # the first choice's held-out runs are kept beside the new one's
+        assert (out / "cv" / f"fold{fold['fold']}" / "heldout" / "t0000.csv").is_file()
 
 
 @pytest.mark.slow

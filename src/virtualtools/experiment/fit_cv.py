@@ -4,11 +4,19 @@ The levels are dealt into ``K`` folds (a permutation seeded by the search's seed
 K-th level). For each fold the whole search (experiment/fit.py, with the same parameters,
 fidelities, budget and seed) is run on the other folds' levels in ``cv/fold<k>/``, and its chosen
 configuration then plays the fold's own levels at the highest fidelity with the same run seeds
-(``cv/fold<k>/heldout.csv``). Each level is thus scored twice: *held out*, by the configuration
-fitted without it, and *in sample*, by the configurations fitted with it (their mean when K > 2).
-``cv.csv`` has one row per level, ``cv.json`` the totals, ``cv.png`` the two side by side. Every
-fold's search and held-out run file resume, so ``--resume`` continues a stopped cross-validation.
-With K = 2 on the paper's 20 levels this is "fit on 10, score the other 10, both ways".
+(``cv/fold<k>/heldout/tNNNN.csv``, N the chosen candidate). Each level is thus scored twice:
+*held out*, by the configuration fitted without it, and *in sample*, by the configurations
+fitted with it (their mean when K > 2). ``cv.csv`` has one row per level, ``cv.json`` the
+totals, ``cv.png`` the two side by side. Every fold's search and held-out run file resume, so
+``--resume`` continues a stopped cross-validation, and ``--resume`` with a larger ``--budget``
+continues each fold's search (a new choice gets its own held-out file). With K = 2 on the
+paper's 20 levels this is "fit on 10, score the other 10, both ways".
+
+The folds' samplers are seeded as the search's (experiment/fit.py), so their first, random
+candidates are the same points whatever the levels: a budget within Optuna's random start-up
+(10 candidates) compares the same few configurations on each fold, and folds that choose the same
+one score every level alike held out and in sample. The budget must let TPE model each fold's
+objective for the comparison to say something.
 """
 
 from __future__ import annotations
@@ -46,6 +54,11 @@ def folds(levels: Sequence[tuple[str, Level]], k: int, seed: int) -> list[list[t
     return [[levels[int(i)] for i in order[f::k]] for f in range(k)]
 
 
+def heldout_file(fold_dir: Path, candidate: int) -> Path:
+    """The held-out runs of a fold's chosen candidate: ``heldout/tNNNN.csv`` in the fold's folder."""
+    return fold_dir / "heldout" / f"t{candidate:04d}.csv"
+
+
 def _level_abcs(search: Search, path: Path, runs: int) -> dict[str, float]:
     return {row.level: row.abcs for row in search.score(path, runs).levels}
 
@@ -78,7 +91,10 @@ def cross_validate(
         results.append(result)
         for level, abcs in _level_abcs(sub, sub.trial_file(result.best.number), runs).items():
             insample.setdefault(level, []).append(abcs)
-        out = sub.out / "heldout.csv"
+        # One file per chosen candidate: a search resumed with a larger budget may choose another,
+        # whose held-out runs are a different sweep (the runner would refuse to extend the old one).
+        out = heldout_file(sub.out, result.best.number)
+        out.parent.mkdir(parents=True, exist_ok=True)
         run_sweep(search.agent, test, runs, out, config=sub.config(result.best.params), seed=search.seed,
                   attempts=search.attempts, executor=search.executor, resume=True)  # fmt: skip
         tested = search.on(test, sub.out)
@@ -104,7 +120,11 @@ def cross_validate(
             {
                 "fold": f,
                 "test_levels": [t for t, _ in part],
+                "chosen_candidate": results[f].best.number,
                 "chosen": results[f].best.params,
+                "heldout_runs": heldout_file(root / f"fold{f}", results[f].best.number)
+                .relative_to(search.out)
+                .as_posix(),
                 "train_total_abcs": results[f].best.value,
                 "test_total_abcs": float(table.loc[table["fold"] == f, "heldout_abcs"].sum()),
             }  # fmt: skip
