@@ -27,8 +27,14 @@ def test_the_candidate_env_passes_check_env():
     assert seen == {0: 0.0, 1: pytest.approx(0.1)}  # candidate 1 is illegal (NaN) on level 0: reward 0
 
 
-def test_ppo_learns_which_candidate_each_level_rewards():
+def test_ppo_learns_which_candidate_each_level_rewards(tmp_path, monkeypatch):
+    import tempfile
+
     from virtualtools.benchmark.sb3_agent import order, train
+
+    # Training leaves no SB3-* folder in the temporary directory (SB3's default logger makes one).
+    monkeypatch.delenv("SB3_LOGDIR", raising=False)
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
 
     # Two "levels" told apart by their observation; each rewards a different candidate.
     obs = np.array([[1, 0, 0, 0], [0, 1, 0, 0]], np.float32)
@@ -38,6 +44,7 @@ def test_ppo_learns_which_candidate_each_level_rewards():
     model = train(obs, rewards, steps=3000, seed=0)
     assert order(model, obs[0])[0] == 4
     assert order(model, obs[1])[0] == 1
+    assert list(tmp_path.glob("SB3-*")) == []
 
 
 def test_the_level_observation_is_the_object_features():

@@ -93,6 +93,11 @@ def train(observations: np.ndarray, rewards: np.ndarray, *, steps: int = STEPS, 
     env = candidate_env(observations, rewards)
     with deterministic_torch():
         model = sb3.PPO("MlpPolicy", env, **PPO, seed=seed, verbose=0, device="cpu")
+        # SB3's default logger makes a folder in the system's temporary directory at every
+        # learn(), even with verbose=0 and nothing to write: a logger without outputs makes none.
+        from stable_baselines3.common.logger import Logger
+
+        model.set_logger(Logger(folder=None, output_formats=[]))
         model.learn(total_timesteps=steps)
     return model
 
