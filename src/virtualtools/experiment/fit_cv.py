@@ -12,11 +12,11 @@ totals, ``cv.png`` the two side by side. Every fold's search and held-out run fi
 continues each fold's search (a new choice gets its own held-out file). With K = 2 on the
 paper's 20 levels this is "fit on 10, score the other 10, both ways".
 
-The folds' samplers are seeded as the search's (experiment/fit.py), so their first, random
-candidates are the same points whatever the levels: a budget within Optuna's random start-up
-(10 candidates) compares the same few configurations on each fold, and folds that choose the same
-one score every level alike held out and in sample. The budget must let TPE model each fold's
-objective for the comparison to say something.
+The folds' samplers are seeded as the search's (experiment/fit.py), so their random start-up
+candidates (``STARTUP``) are the same points whatever the levels, and so are TPE's later
+proposals while the folds rank their trials alike. A small budget therefore compares the same few
+configurations on each fold, and folds that choose the same one score every level alike held out
+and in sample: the budget must let the folds' searches part (docs/fitting.md item 13).
 """
 
 from __future__ import annotations
